@@ -1,0 +1,188 @@
+"""legged_gym-style nested configuration classes for every legged task.
+
+Subclass a config and override only what differs::
+
+    class MyCfg(LeggedRobotCfg):
+        class rewards(LeggedRobotCfg.rewards):
+            class scales(LeggedRobotCfg.rewards.scales):
+                collision = -10.0
+
+A fresh instance is built per env (see ``legged_traverse.utils.config.instantiate``), so edits never leak.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "resources")
+
+
+class LeggedRobotCfg:
+    class env:
+        num_envs = 4096
+        num_actions = 12
+        episode_length_s = 20.0  # episode time-out, reported separately (bootstrapped by PPO)
+        send_timeouts = True
+
+    class terrain:
+        mesh_type = "plane"
+        friction = 1.0  # nominal friction of every geom (randomised by domain_rand)
+
+    class commands:
+        resampling_time = 10.0  # [s]
+        heading_command = True  # yaw rate computed from a heading error
+        heading_stiffness = 0.5  # yaw-rate command per rad of heading error
+        small_command_threshold = 0.1  # planar speed commands below this [m/s] become zero (standing)
+
+        class ranges:
+            lin_vel_x = [0.0, 1.0]  # [m/s]
+            lin_vel_y = [0.0, 0.0]  # [m/s]
+            ang_vel_yaw = [-1.0, 1.0]  # [rad/s]
+            heading = [-math.pi, math.pi]  # [rad]
+
+    class init_state:
+        pos = [0.0, 0.0, 0.32]  # base position [m]
+        rot = [1.0, 0.0, 0.0, 0.0]  # base quaternion, MuJoCo order w x y z
+        lin_vel = [0.0, 0.0, 0.0]
+        ang_vel = [0.0, 0.0, 0.0]
+        default_joint_angles: dict[str, float] = {}  # joint name -> target angle [rad] at action 0
+        dof_pos_reset_scale = [0.5, 1.5]  # reset joint angles = default * U(range)
+        base_vel_reset = 0.5  # reset base linear/angular velocity ~ U(-v, v)
+
+    class control:
+        stiffness = 20.0  # PD kp of the position actuators [N m / rad]
+        damping = 0.5  # PD kd [N m s / rad]
+        action_scale = 0.25  # target = default + scale * action
+        decimation = 4  # physics steps per policy step
+
+    class asset:
+        file = ""
+        foot_bodies: list[str] = []
+        link_bodies: list[str] = []  # every body that gets a contact sensor
+        penalize_contacts_on: list[str] = []  # substrings of link bodies (collision reward)
+        terminate_after_contacts_on: list[str] = []  # substrings of link bodies (termination)
+        contact_force_threshold = 1.0  # [N] above this a sensed contact counts
+
+    class domain_rand:
+        randomize_friction = True
+        friction_range = [0.5, 1.25]
+        randomize_base_mass = True
+        added_mass_range = [-1.0, 2.0]  # [kg]
+        randomize_com = True
+        com_displacement_range = [-0.05, 0.05]  # [m] per axis
+        randomize_motor_strength = True
+        motor_strength_range = [0.9, 1.1]  # multiplies kp and kd (the whole PD torque)
+        push_robots = True
+        push_interval_s = 15.0
+        max_push_vel_xy = 1.0  # [m/s]
+
+    class rewards:
+        class scales:
+            termination = -0.0
+            tracking_lin_vel = 1.0
+            tracking_ang_vel = 0.5
+            lin_vel_z = -2.0
+            ang_vel_xy = -0.05
+            orientation = -0.0
+            torques = -0.0002
+            dof_vel = -0.0
+            dof_acc = -2.5e-7
+            base_height = -0.0
+            feet_air_time = 1.0
+            collision = -1.0
+            action_rate = -0.01
+            stand_still = -0.0
+            dof_pos_limits = -0.0
+
+        only_positive_rewards = True  # clip the summed reward at zero (helps early training)
+        tracking_sigma = 0.25
+        soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises
+        base_height_target = 0.3
+        feet_air_time_target = 0.5  # [s]
+
+    class normalization:
+        class obs_scales:
+            lin_vel = 2.0
+            ang_vel = 0.25
+            dof_pos = 1.0
+            dof_vel = 0.05
+
+        clip_observations = 100.0
+        clip_actions = 100.0
+
+    class noise:
+        add_noise = True
+        noise_level = 1.0
+
+        class noise_scales:  # uniform noise half-width per observation term, before the term's scale
+            dof_pos = 0.01
+            dof_vel = 1.5
+            lin_vel = 0.1
+            ang_vel = 0.2
+            gravity = 0.05
+
+    class observations:
+        policy = ["base_ang_vel", "projected_gravity", "commands", "dof_pos", "dof_vel", "actions"]
+        privileged = ["friction", "added_mass", "com_displacement", "motor_strength"]
+        critic_extra = ["base_lin_vel"]  # true base velocity: a label group, no actor reads it
+
+    class sim:
+        dt = 0.005
+        solver_iterations = 4
+        ls_iterations = 8
+        nconmax = 48  # contacts per world (pooled over worlds)
+        njmax = 256  # constraint rows per world
+        use_cuda_graph = True  # on CUDA devices
+        overflow_check_interval = 24  # env steps between reads of the overflow flags (a host sync)
+
+
+class LeggedRobotCfgPPO:
+    seed = 1
+
+    class runner:
+        class_name = "rsl_ext.runners.on_policy_runner:LeggedOnPolicyRunner"
+        num_steps_per_env = 24
+        max_iterations = 1500
+        save_interval = 50
+        experiment_name = "legged"
+        run_name = ""
+        logger = "tensorboard"
+        check_for_nan = True
+        obs_groups = {"actor": ["policy"], "critic": ["policy", "privileged", "critic_extra"]}
+        # resume
+        resume = False
+        load_run = -1  # -1: the latest run
+        checkpoint = -1  # -1: the latest checkpoint
+
+    class algorithm:
+        class_name = "PPO"
+        value_loss_coef = 1.0
+        use_clipped_value_loss = True
+        clip_param = 0.2
+        entropy_coef = 0.01
+        num_learning_epochs = 5
+        num_mini_batches = 4
+        learning_rate = 1.0e-3
+        schedule = "adaptive"
+        gamma = 0.99
+        lam = 0.95
+        desired_kl = 0.01
+        max_grad_norm = 1.0
+
+    class actor:
+        class_name = "MLPModel"
+        hidden_dims = [512, 256, 128]
+        activation = "elu"
+        obs_normalization = True
+
+        class distribution_cfg:
+            class_name = "GaussianDistribution"
+            init_std = 1.0
+            std_type = "scalar"
+
+    class critic:
+        class_name = "MLPModel"
+        hidden_dims = [512, 256, 128]
+        activation = "elu"
+        obs_normalization = True

@@ -1,0 +1,348 @@
+"""A legged robot task on MuJoCo-Warp, implementing rsl-rl-lib's ``VecEnv``.
+
+``step`` reads like a table of contents: physics, health checks, state update, events, terminations, rewards,
+resets, observations. Rewards, observation terms, commands and events are pure functions in sibling modules; all
+mutable per-env state is updated in :meth:`_update_state` and reset in :meth:`reset_idx`, nowhere else.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from legged_traverse.envs import commands as cmd_fns
+from legged_traverse.envs import events
+from legged_traverse.envs.observations import ObservationGroup
+from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
+from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
+from legged_traverse.sim.warp_sim import SimOptions, WarpSim
+from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
+
+# Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
+DR_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm")
+
+
+class LeggedRobot(VecEnv):
+    """Batched legged locomotion task.
+
+    Args:
+        cfg: An *instance* of a :class:`~legged_traverse.envs.base_config.LeggedRobotCfg` subclass.
+        device: ``"cpu"`` or ``"cuda[:i]"``.
+        verbose: Print the resolved reward table.
+    """
+
+    def __init__(self, cfg, device: str = "cpu", verbose: bool = True) -> None:
+        self.cfg = cfg
+        self.device = torch.device(device)
+        self.num_envs = int(cfg.env.num_envs)
+        if self.num_envs < 1:
+            raise ValueError(f"num_envs must be at least 1, got {self.num_envs}")
+        self.num_actions = int(cfg.env.num_actions)
+        self._validate_cfg()
+
+        self.scene = self._build_scene()
+        self.sim = WarpSim(
+            self.scene.model,
+            SimOptions(
+                num_worlds=self.num_envs,
+                device=str(self.device),
+                decimation=int(cfg.control.decimation),
+                nconmax=int(cfg.sim.nconmax),
+                njmax=int(cfg.sim.njmax),
+                batched_fields=self.batched_fields(),
+                use_cuda_graph=bool(cfg.sim.use_cuda_graph) if self.device.type == "cuda" else False,
+            ),
+        )
+        self.policy_dt = cfg.sim.dt * cfg.control.decimation
+        self.max_episode_length_s = float(cfg.env.episode_length_s)
+        self.max_episode_length = int(math.ceil(self.max_episode_length_s / self.policy_dt))
+
+        self._init_indices()
+        self._init_buffers()
+        self.reward_terms = resolve_reward_terms(class_to_dict(cfg.rewards.scales), self.policy_dt)
+        if verbose:
+            print(format_reward_table(self.reward_terms, self.policy_dt))
+        self.obs_groups = self._make_observation_groups()
+
+        self.reset_idx(torch.arange(self.num_envs, device=self.device))
+        self._read_physics_state()
+        self.obs = self._compute_observations()
+
+    # ================================================================== set-up
+    def _validate_cfg(self) -> None:
+        cmd_fns.validate_ranges(self.cfg.commands.ranges)
+        dr = self.cfg.domain_rand
+        events.check_range("friction_range", dr.friction_range, 0.0)
+        events.check_range("added_mass_range", dr.added_mass_range)
+        events.check_range("com_displacement_range", dr.com_displacement_range)
+        events.check_range("motor_strength_range", dr.motor_strength_range, 0.0)
+        if self.cfg.control.decimation < 1:
+            raise ValueError(f"control.decimation must be at least 1, got {self.cfg.control.decimation}")
+
+    def batched_fields(self) -> tuple[str, ...]:
+        """Model fields that get one copy per world. Subclasses add theirs (e.g. obstacle geometry)."""
+        return DR_FIELDS
+
+    def _build_scene(self) -> Scene:
+        c = self.cfg
+        scene = build_scene(
+            c.asset.file, list(c.asset.link_bodies), c.sim.dt, int(c.sim.solver_iterations), int(c.sim.ls_iterations)
+        )
+        m = scene.model
+        m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM), 0] = c.terrain.friction
+        m.actuator_gainprm[:, 0] = c.control.stiffness
+        m.actuator_biasprm[:, 1] = -c.control.stiffness
+        m.actuator_biasprm[:, 2] = -c.control.damping
+        return scene
+
+    def _init_indices(self) -> None:
+        m, c, dev = self.scene.model, self.cfg, self.device
+        if m.nu != self.num_actions:
+            raise ValueError(f"the model has {m.nu} actuators but env.num_actions = {self.num_actions}")
+        act_joints = m.actuator_trnid[:, 0]
+        self.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(j)) for j in act_joints]
+        self.qpos_idx = torch.tensor(m.jnt_qposadr[act_joints], device=dev, dtype=torch.long)
+        self.qvel_idx = torch.tensor(m.jnt_dofadr[act_joints], device=dev, dtype=torch.long)
+        unknown = sorted(set(c.init_state.default_joint_angles) - set(self.joint_names))
+        if unknown:
+            raise KeyError(f"init_state.default_joint_angles names unknown joints {unknown}")
+        self.default_dof_pos = torch.tensor(
+            [c.init_state.default_joint_angles.get(n, 0.0) for n in self.joint_names], device=dev
+        ).unsqueeze(0)
+        rng = torch.tensor(m.jnt_range[act_joints], device=dev, dtype=torch.float)
+        mid, half = rng.mean(dim=1), 0.5 * (rng[:, 1] - rng[:, 0]) * c.rewards.soft_dof_pos_limit
+        self.dof_pos_soft_limits = torch.stack([mid - half, mid + half], dim=1)  # (num_actions, 2)
+
+        links = list(c.asset.link_bodies)
+        self.link_names = links
+
+        def select(patterns: list[str]) -> torch.Tensor:
+            return torch.tensor([i for i, n in enumerate(links) if any(p in n for p in patterns)], device=dev,
+                                dtype=torch.long)
+
+        self.feet_idx = torch.tensor([links.index(f) for f in c.asset.foot_bodies], device=dev, dtype=torch.long)
+        self.penalized_idx = select(list(c.asset.penalize_contacts_on))
+        self.termination_idx = select(list(c.asset.terminate_after_contacts_on))
+        adr = torch.tensor(self.scene.floor_contacts.adr, device=dev, dtype=torch.long)
+        self.floor_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)  # (num_links, 3)
+        self.base_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, links[0]) if links else 1
+        self.nominal_base_mass = float(m.body_mass[self.base_body])
+        self.nominal_base_ipos = torch.tensor(m.body_ipos[self.base_body], device=dev, dtype=torch.float)
+        self.nominal_friction = torch.tensor(m.geom_friction[:, 0], device=dev, dtype=torch.float)
+
+    def _init_buffers(self) -> None:
+        n, a, dev = self.num_envs, self.num_actions, self.device
+        z = lambda *shape, dtype=torch.float: torch.zeros(*shape, device=dev, dtype=dtype)  # noqa: E731
+        self.actions, self.last_actions = z(n, a), z(n, a)
+        self.last_dof_vel, self.last_torques = z(n, a), z(n, a)
+        self.commands = z(n, 4)
+        self.num_feet = len(self.cfg.asset.foot_bodies)
+        self.feet_air_time, self.feet_air_time_at_touchdown = z(n, self.num_feet), z(n, self.num_feet)
+        self.feet_first_contact = z(n, self.num_feet)
+        self.last_feet_contact = z(n, self.num_feet, dtype=torch.bool)
+        self.episode_length_buf = z(n, dtype=torch.long)
+        self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
+        self.nonfinite_buf = z(n, dtype=torch.bool)
+        self.nonfinite_total = z((), dtype=torch.long)
+        self.rew_buf = z(n)
+        self.common_step_counter = 0
+        self.episode_sums: dict[str, torch.Tensor] = {}
+        self.extras: dict = {}
+        draws = events.draw_physics(self.cfg.domain_rand, n, a, dev)
+        self.dr_friction, self.dr_added_mass = draws["friction"], draws["added_mass"]
+        self.dr_com_displacement, self.dr_motor_strength = draws["com_displacement"], draws["motor_strength"]
+        init = self.cfg.init_state
+        self.init_qpos_root = torch.tensor(list(init.pos) + list(init.rot), device=dev, dtype=torch.float)
+        self.push_interval = max(1, int(round(self.cfg.domain_rand.push_interval_s / self.policy_dt)))
+        self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
+
+    def _make_observation_groups(self) -> dict[str, ObservationGroup]:
+        o = self.cfg.observations
+        return {
+            "policy": ObservationGroup("policy", list(o.policy), self.cfg, noisy=True),
+            "privileged": ObservationGroup("privileged", list(o.privileged), self.cfg, noisy=False),
+            "critic_extra": ObservationGroup("critic_extra", list(o.critic_extra), self.cfg, noisy=False),
+        }
+
+    # ================================================================== VecEnv
+    def get_observations(self) -> TensorDict:
+        return self.obs
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        clip = self.cfg.normalization.clip_actions
+        self.actions = torch.clip(actions.to(self.device), -clip, clip)
+        self.sim.ctrl.copy_(self.default_dof_pos + self.cfg.control.action_scale * self.actions)
+        self.sim.step()
+        self._guard_physics()
+
+        self.episode_length_buf += 1
+        self.common_step_counter += 1
+        self._read_physics_state()
+        self._update_state()
+        self._apply_events()
+        self._check_termination()
+        self._compute_reward()
+
+        env_ids = self.reset_buf.nonzero(as_tuple=False).flatten()
+        self.extras = {"time_outs": self.time_out_buf.clone(), "log": self._step_log()}
+        if len(env_ids) > 0:
+            self.reset_idx(env_ids)
+            self._read_physics_state()
+        self.last_actions.copy_(self.actions)
+        self.last_dof_vel.copy_(self.dof_vel)
+        self.last_torques.copy_(self.torques)
+        self.obs = self._compute_observations()
+        return self.obs, self.rew_buf, self.reset_buf, self.extras
+
+    # ================================================================== step parts
+    def _guard_physics(self) -> None:
+        """Worlds whose state went non-finite are put back to a finite state at once and counted; they are reset as
+        terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the run."""
+        bad = self.sim.nonfinite_worlds()
+        self.nonfinite_buf = bad
+        self.nonfinite_total += bad.sum()
+        col = bad.unsqueeze(1)
+        safe_qpos = torch.zeros_like(self.sim.qpos)
+        safe_qpos[:, :7] = self.init_qpos_root
+        safe_qpos[:, self.qpos_idx] = self.default_dof_pos
+        self.sim.qpos.copy_(torch.where(col, safe_qpos, self.sim.qpos))
+        self.sim.qvel.masked_fill_(col, 0.0)
+        for name in ("sensordata", "actuator_force", "qacc", "qacc_warmstart"):
+            self.sim.data_view(name).masked_fill_(col, 0.0)
+        if self.common_step_counter % int(self.cfg.sim.overflow_check_interval) == 0:
+            self.sim.check_overflow()
+
+    def _read_physics_state(self) -> None:
+        """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors)."""
+        qpos, qvel = self.sim.qpos, self.sim.qvel
+        self.base_pos = qpos[:, 0:3]
+        self.base_quat = qpos[:, 3:7]
+        self.base_lin_vel = quat_rotate_inverse(self.base_quat, qvel[:, 0:3])  # free joint: world-frame linear vel
+        self.base_ang_vel = qvel[:, 3:6]  # free joint: angular velocity is already in the body frame
+        self.projected_gravity = projected_gravity(self.base_quat)
+        self.dof_pos = qpos[:, self.qpos_idx]
+        self.dof_vel = qvel[:, self.qvel_idx]
+        self.torques = self.sim.data_view("actuator_force")
+        forces = self.sim.sensordata[:, self.floor_force_idx]  # (num_envs, num_links, 3)
+        self.link_floor_force = torch.norm(forces, dim=-1)
+        self.penalized_contact_force = self.link_floor_force[:, self.penalized_idx]
+        self.feet_floor_force = self.link_floor_force[:, self.feet_idx]
+
+    def _update_state(self) -> None:
+        """The one place where per-env memory advances (air time); reset in :meth:`reset_idx`."""
+        contact = self.feet_floor_force > self.cfg.asset.contact_force_threshold
+        filtered = contact | self.last_feet_contact
+        first = (self.feet_air_time > 0.0) & filtered
+        self.feet_air_time += self.policy_dt
+        self.feet_first_contact = first.float()
+        self.feet_air_time_at_touchdown = self.feet_air_time * self.feet_first_contact
+        self.feet_air_time *= ~filtered
+        self.last_feet_contact = contact
+
+    def _apply_events(self) -> None:
+        resample = (self.episode_length_buf % self.resample_interval) == 0
+        fresh = cmd_fns.sample_commands(
+            self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
+        )
+        self.commands = torch.where(resample.unsqueeze(1), fresh, self.commands)
+        if self.cfg.commands.heading_command:
+            yaw = yaw_from_quat(self.base_quat)
+            self.commands[:, 2] = cmd_fns.heading_to_yaw_rate(
+                self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
+            )
+        dr = self.cfg.domain_rand
+        if dr.push_robots and self.common_step_counter % self.push_interval == 0:
+            self.sim.qvel[:, 0:2] = events.push_velocity(self.num_envs, dr.max_push_vel_xy, self.device)
+
+    def _check_termination(self) -> None:
+        contact = self.link_floor_force[:, self.termination_idx] > self.cfg.asset.contact_force_threshold
+        fell = contact.any(dim=1) | (self.projected_gravity[:, 2] > -0.5)  # base contact or tilted past 60°
+        self.time_out_buf = self.episode_length_buf >= self.max_episode_length
+        self.reset_buf = fell | self.time_out_buf | self.nonfinite_buf
+
+    def _compute_reward(self) -> None:
+        self.rew_buf = torch.zeros(self.num_envs, device=self.device)
+        for name, (fn, scale) in self.reward_terms.items():
+            r = fn(self) * scale
+            self.rew_buf += r
+            self.episode_sums.setdefault(name, torch.zeros(self.num_envs, device=self.device)).add_(r)
+        if self.cfg.rewards.only_positive_rewards:
+            self.rew_buf.clip_(min=0.0)
+        self.rew_buf.masked_fill_(self.nonfinite_buf, 0.0)
+
+    def _step_log(self) -> dict[str, torch.Tensor]:
+        err = torch.norm(self.commands[:, :2] - self.base_lin_vel[:, :2], dim=1)
+        return {
+            "/metrics/lin_vel_error": err.mean(),
+            "/sim/nonfinite_worlds": self.nonfinite_buf.sum().float(),
+        }
+
+    def _compute_observations(self) -> TensorDict:
+        groups = {name: g.compute(self) for name, g in self.obs_groups.items()}
+        return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
+
+    # ================================================================== resets
+    def reset_idx(self, env_ids: torch.Tensor) -> None:
+        """Reset physics, domain randomisation draws, commands and every per-env buffer of ``env_ids``."""
+        if len(env_ids) == 0:
+            return
+        self._log_episodes(env_ids)
+        self._reset_physics(env_ids)
+        self._redraw_physics(env_ids)
+        k = len(env_ids)
+        self.commands[env_ids] = cmd_fns.sample_commands(
+            self.cfg.commands.ranges, k, self.cfg.commands.small_command_threshold, self.device
+        )
+        for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
+            buf[env_ids] = 0.0
+        self.last_feet_contact[env_ids] = False
+        self.episode_length_buf[env_ids] = 0
+        for s in self.episode_sums.values():
+            s[env_ids] = 0.0
+
+    def _reset_physics(self, env_ids: torch.Tensor) -> None:
+        k, init = len(env_ids), self.cfg.init_state
+        qpos = torch.zeros(k, self.sim.qpos.shape[1], device=self.device)
+        qpos[:, :7] = self.init_qpos_root
+        lo, hi = init.dof_pos_reset_scale
+        qpos[:, self.qpos_idx] = self.default_dof_pos * (lo + (hi - lo) * torch.rand(k, self.num_actions,
+                                                                                      device=self.device))
+        qvel = torch.zeros(k, self.sim.qvel.shape[1], device=self.device)
+        qvel[:, 0:6] = (2.0 * torch.rand(k, 6, device=self.device) - 1.0) * init.base_vel_reset
+        self.sim.qpos[env_ids] = qpos
+        self.sim.qvel[env_ids] = qvel
+        self.sim.ctrl[env_ids] = self.default_dof_pos
+        self.sim.data_view("sensordata")[env_ids] = 0.0
+        self.sim.data_view("actuator_force")[env_ids] = 0.0
+        self.sim.clear_warmstart(env_ids)
+
+    def _redraw_physics(self, env_ids: torch.Tensor) -> None:
+        """New friction, base mass, CoM and motor strength for ``env_ids``, written into the batched model."""
+        draws = events.draw_physics(self.cfg.domain_rand, len(env_ids), self.num_actions, self.device)
+        self.dr_friction[env_ids] = draws["friction"]
+        self.dr_added_mass[env_ids] = draws["added_mass"]
+        self.dr_com_displacement[env_ids] = draws["com_displacement"]
+        self.dr_motor_strength[env_ids] = draws["motor_strength"]
+        sim, b = self.sim, self.base_body
+        sim.model_view("geom_friction")[env_ids, :, 0] = self.nominal_friction * draws["friction"].unsqueeze(1)
+        sim.model_view("body_mass")[env_ids, b] = self.nominal_base_mass + draws["added_mass"]
+        sim.model_view("body_ipos")[env_ids, b] = self.nominal_base_ipos + draws["com_displacement"]
+        kp, kd, s = self.cfg.control.stiffness, self.cfg.control.damping, draws["motor_strength"]
+        sim.model_view("actuator_gainprm")[env_ids, :, 0] = kp * s
+        sim.model_view("actuator_biasprm")[env_ids, :, 1] = -kp * s
+        sim.model_view("actuator_biasprm")[env_ids, :, 2] = -kd * s
+
+    def _log_episodes(self, env_ids: torch.Tensor) -> None:
+        ep = {f"rew_{k}": v[env_ids].mean() / self.max_episode_length_s for k, v in self.episode_sums.items()}
+        ep["nonfinite_resets_total"] = self.nonfinite_total.float()
+        self.extras.setdefault("episode", {}).update(ep)
+
+    # ================================================================== helpers
+    def dof_pos_default_np(self) -> np.ndarray:
+        return self.default_dof_pos.squeeze(0).cpu().numpy()

@@ -1,0 +1,100 @@
+"""Observation terms and groups.
+
+An observation group (``policy``, ``privileged``, …) is a list of named terms in the config. Each term is a pure
+function of the env state with its own scale (from ``normalization.obs_scales``) and noise (from
+``noise.noise_scales``), so a group's layout, scaling and noise all follow from its list of names — there are no
+hard-coded index ranges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import torch
+
+
+@dataclass(frozen=True)
+class ObsTerm:
+    """One observation term.
+
+    Attributes:
+        fn: ``fn(s) -> Tensor`` of shape (num_envs, dim), unscaled.
+        scale_key: Name in ``normalization.obs_scales`` (``None``: scale 1).
+        noise_key: Name in ``noise.noise_scales`` (``None``: noise-free).
+    """
+
+    fn: Callable[[object], torch.Tensor]
+    scale_key: str | None = None
+    noise_key: str | None = None
+
+
+def _commands(s) -> torch.Tensor:
+    sc = s.cfg.normalization.obs_scales
+    scale = torch.tensor([sc.lin_vel, sc.lin_vel, sc.ang_vel], device=s.commands.device)
+    return s.commands[:, :3] * scale
+
+
+OBS_TERMS: dict[str, ObsTerm] = {
+    # proprioception
+    "base_ang_vel": ObsTerm(lambda s: s.base_ang_vel, "ang_vel", "ang_vel"),
+    "projected_gravity": ObsTerm(lambda s: s.projected_gravity, None, "gravity"),
+    "commands": ObsTerm(_commands),
+    "dof_pos": ObsTerm(lambda s: s.dof_pos - s.default_dof_pos, "dof_pos", "dof_pos"),
+    "dof_vel": ObsTerm(lambda s: s.dof_vel, "dof_vel", "dof_vel"),
+    "actions": ObsTerm(lambda s: s.actions),
+    # privileged physics (domain randomisation draws)
+    "friction": ObsTerm(lambda s: s.dr_friction.unsqueeze(1)),
+    "added_mass": ObsTerm(lambda s: s.dr_added_mass.unsqueeze(1)),
+    "com_displacement": ObsTerm(lambda s: s.dr_com_displacement),
+    "motor_strength": ObsTerm(lambda s: s.dr_motor_strength),
+    # labels
+    "base_lin_vel": ObsTerm(lambda s: s.base_lin_vel, "lin_vel", None),
+}
+
+
+class ObservationGroup:
+    """Concatenation of named terms with scale, noise and clipping.
+
+    Args:
+        terms: Term names (keys of :data:`OBS_TERMS`).
+        cfg: The env config (reads ``normalization`` and ``noise``).
+        noisy: Whether this group gets sensor noise (the policy group; never labels).
+    """
+
+    def __init__(self, name: str, terms: list[str], cfg, noisy: bool) -> None:
+        unknown = [t for t in terms if t not in OBS_TERMS]
+        if unknown:
+            raise KeyError(f"observation group {name!r}: unknown term(s) {unknown}; known: {sorted(OBS_TERMS)}")
+        self.name = name
+        self.terms = list(terms)
+        self.noisy = noisy and bool(cfg.noise.add_noise)
+        self.clip = float(cfg.normalization.clip_observations)
+        scales = cfg.normalization.obs_scales
+        noise = cfg.noise.noise_scales
+        self._scale = {t: float(getattr(scales, OBS_TERMS[t].scale_key, 1.0)) if OBS_TERMS[t].scale_key else 1.0
+                       for t in terms}
+        self._noise = {
+            t: float(getattr(noise, OBS_TERMS[t].noise_key, 0.0)) * float(cfg.noise.noise_level)
+            if OBS_TERMS[t].noise_key and self.noisy else 0.0
+            for t in terms
+        }
+
+    def compute(self, s) -> torch.Tensor:
+        """Shape: (num_envs, dim)."""
+        parts = []
+        for t in self.terms:
+            x = OBS_TERMS[t].fn(s) * self._scale[t]
+            if self._noise[t] > 0.0:
+                x = x + (2.0 * torch.rand_like(x) - 1.0) * (self._noise[t] * self._scale[t])
+            parts.append(x)
+        return torch.clip(torch.cat(parts, dim=1), -self.clip, self.clip)
+
+    def layout(self, s) -> list[tuple[str, int, int]]:
+        """(term, start, end) column ranges of the group, for docs, export metadata and debugging."""
+        out, start = [], 0
+        for t in self.terms:
+            d = OBS_TERMS[t].fn(s).shape[1]
+            out.append((t, start, start + d))
+            start += d
+        return out

@@ -1,0 +1,139 @@
+"""Reward terms: each a pure function of the env state, registered under the name used in the config.
+
+A term reads the env's state buffers (``base_lin_vel``, ``dof_pos``, ``commands``, …) and the parameters in
+``env.cfg.rewards``; it never mutates state (state such as air time is updated once per step by the env). A
+config line ``rewards.scales.<name> = w`` multiplies the term by ``w * dt``; a zero scale removes the term and an
+unknown name is an error at start-up.
+
+Every function takes ``s`` (anything with the attributes it reads — the env, or a namespace in tests) and
+returns a tensor of shape (num_envs,).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+
+RewardFn = Callable[[object], torch.Tensor]
+REWARDS: dict[str, RewardFn] = {}
+
+
+def reward(fn: RewardFn) -> RewardFn:
+    """Register ``fn`` as the reward term of the same name."""
+    if fn.__name__ in REWARDS:
+        raise ValueError(f"reward {fn.__name__!r} registered twice")
+    REWARDS[fn.__name__] = fn
+    return fn
+
+
+def resolve_reward_terms(scales: dict[str, float], dt: float) -> dict[str, tuple[RewardFn, float]]:
+    """Map each non-zero scale to (function, scale * dt).
+
+    Raises:
+        KeyError: for a scale whose name is not a registered reward.
+    """
+    unknown = sorted(set(scales) - set(REWARDS))
+    if unknown:
+        raise KeyError(f"unknown reward term(s) {unknown}; known terms: {sorted(REWARDS)}")
+    return {name: (REWARDS[name], float(scale) * dt) for name, scale in scales.items() if scale != 0.0}
+
+
+def format_reward_table(terms: dict[str, tuple[RewardFn, float]], dt: float) -> str:
+    """The resolved reward table printed at start-up."""
+    lines = [f"{'reward term':<24}{'scale':>12}{'scale*dt':>14}"]
+    for name, (_, scaled) in terms.items():
+        lines.append(f"{name:<24}{scaled / dt:>12.4g}{scaled:>14.4g}")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- task
+@reward
+def tracking_lin_vel(s) -> torch.Tensor:
+    """exp(-|v_xy - v_cmd|² / σ) in the base frame."""
+    err = torch.sum(torch.square(s.commands[:, :2] - s.base_lin_vel[:, :2]), dim=1)
+    return torch.exp(-err / s.cfg.rewards.tracking_sigma)
+
+
+@reward
+def tracking_ang_vel(s) -> torch.Tensor:
+    """exp(-(ω_z - ω_cmd)² / σ)."""
+    err = torch.square(s.commands[:, 2] - s.base_ang_vel[:, 2])
+    return torch.exp(-err / s.cfg.rewards.tracking_sigma)
+
+
+@reward
+def feet_air_time(s) -> torch.Tensor:
+    """Σ (air time − target) over feet touching down this step; zero when the command is to stand."""
+    air = torch.sum((s.feet_air_time_at_touchdown - s.cfg.rewards.feet_air_time_target) * s.feet_first_contact, dim=1)
+    moving = torch.norm(s.commands[:, :2], dim=1) > s.cfg.commands.small_command_threshold
+    return air * moving
+
+
+# --------------------------------------------------------------------------- regularisation
+@reward
+def lin_vel_z(s) -> torch.Tensor:
+    return torch.square(s.base_lin_vel[:, 2])
+
+
+@reward
+def ang_vel_xy(s) -> torch.Tensor:
+    return torch.sum(torch.square(s.base_ang_vel[:, :2]), dim=1)
+
+
+@reward
+def orientation(s) -> torch.Tensor:
+    """Squared tilt: the horizontal part of gravity in the base frame."""
+    return torch.sum(torch.square(s.projected_gravity[:, :2]), dim=1)
+
+
+@reward
+def base_height(s) -> torch.Tensor:
+    return torch.square(s.base_pos[:, 2] - s.cfg.rewards.base_height_target)
+
+
+@reward
+def torques(s) -> torch.Tensor:
+    return torch.sum(torch.square(s.torques), dim=1)
+
+
+@reward
+def dof_vel(s) -> torch.Tensor:
+    return torch.sum(torch.square(s.dof_vel), dim=1)
+
+
+@reward
+def dof_acc(s) -> torch.Tensor:
+    return torch.sum(torch.square((s.last_dof_vel - s.dof_vel) / s.policy_dt), dim=1)
+
+
+@reward
+def action_rate(s) -> torch.Tensor:
+    return torch.sum(torch.square(s.last_actions - s.actions), dim=1)
+
+
+@reward
+def collision(s) -> torch.Tensor:
+    """Number of penalised links (thighs, calves, …) in contact with force above the threshold."""
+    return torch.sum((s.penalized_contact_force > s.cfg.asset.contact_force_threshold).float(), dim=1)
+
+
+@reward
+def termination(s) -> torch.Tensor:
+    """1 for a terminal (non-time-out) step."""
+    return (s.reset_buf & ~s.time_out_buf).float()
+
+
+@reward
+def dof_pos_limits(s) -> torch.Tensor:
+    """How far joints are past the soft limits [rad]."""
+    below = (s.dof_pos_soft_limits[:, 0] - s.dof_pos).clip(min=0.0)
+    above = (s.dof_pos - s.dof_pos_soft_limits[:, 1]).clip(min=0.0)
+    return torch.sum(below + above, dim=1)
+
+
+@reward
+def stand_still(s) -> torch.Tensor:
+    """Joint deviation from the default pose while commanded to stand."""
+    still = torch.norm(s.commands[:, :2], dim=1) < s.cfg.commands.small_command_threshold
+    return torch.sum(torch.abs(s.dof_pos - s.default_dof_pos), dim=1) * still

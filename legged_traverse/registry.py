@@ -1,0 +1,57 @@
+"""Task registry: a task name maps to (env class, env config class, train config class).
+
+Classes, not instances, are registered: every ``make_env`` / ``make_train_cfg`` builds a fresh config instance,
+so edits made by one caller (play.py shrinking num_envs, a test) never leak into another.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    env_class: type
+    env_cfg_class: type
+    train_cfg_class: type
+
+
+class UnknownTaskError(KeyError):
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+class TaskRegistry:
+    def __init__(self) -> None:
+        self._tasks: dict[str, TaskSpec] = {}
+
+    def register(self, name: str, env_class: type, env_cfg_class: type, train_cfg_class: type) -> None:
+        if not all(isinstance(c, type) for c in (env_class, env_cfg_class, train_cfg_class)):
+            raise TypeError(f"task {name!r}: register classes, not instances")
+        self._tasks[name] = TaskSpec(env_class, env_cfg_class, train_cfg_class)
+
+    @property
+    def names(self) -> list[str]:
+        return sorted(self._tasks)
+
+    def spec(self, name: str) -> TaskSpec:
+        if name not in self._tasks:
+            raise UnknownTaskError(f"unknown task {name!r}; registered tasks: {', '.join(self.names)}")
+        return self._tasks[name]
+
+    def make_cfgs(self, name: str):
+        """Fresh (env_cfg, train_cfg) instances of the task's config classes."""
+        from legged_traverse.utils.config import instantiate
+
+        spec = self.spec(name)
+        return instantiate(spec.env_cfg_class), instantiate(spec.train_cfg_class)
+
+    def make_env(self, name: str, env_cfg=None, device: str = "cpu", verbose: bool = True):
+        """Build the task's env (from ``env_cfg`` if given, else a fresh default config)."""
+        spec = self.spec(name)
+        if env_cfg is None:
+            env_cfg, _ = self.make_cfgs(name)
+        return spec.env_class(env_cfg, device=device, verbose=verbose)
+
+
+task_registry = TaskRegistry()

@@ -1,0 +1,229 @@
+"""legged_gym-style nested-class configuration helpers.
+
+Configs are plain classes whose public class attributes are settings and whose nested classes are setting groups::
+
+    class Cfg:
+        class env:
+            num_envs = 4096
+        class rewards:
+            class scales:
+                tracking_lin_vel = 1.0
+
+Subclasses override groups by subclassing the parent's nested class (``class env(Cfg.env): num_envs = 8``), which
+keeps every inherited field they do not redefine.
+
+A *config node* is either a class or an instance of a plain Python class (e.g. one made by :func:`instantiate`).
+Public names are those not starting with ``_``; methods, properties, and other routines are not settings and are
+skipped. Settings may hold scalars, strings, ``None``, lists / tuples / dicts (possibly of nested nodes), enums,
+paths, tensors, and so on. Any *class* stored as a setting is treated as a nested group, so refer to other classes
+(policies, terrains, ...) by name string rather than by the class object.
+
+Use :func:`instantiate` to get an independent, mutable config object; edit that rather than the classes, so that
+changes never leak between runs, instances, or sibling subclasses (legged_gym's shared-state bug).
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import enum
+import inspect
+import os
+from typing import Any, TypeVar
+
+__all__ = ["class_to_dict", "instantiate", "is_config_node", "update_class_from_dict"]
+
+T = TypeVar("T")
+
+
+def is_config_node(value: Any) -> bool:
+    """Returns whether ``value`` is a config group (a class, or an instance of a plain Python class).
+
+    Args:
+        value: Any object.
+
+    Returns:
+        True for classes and for instances with a ``__dict__`` that are not routines, modules, enums, paths or
+        array-likes (tensors, arrays); False otherwise.
+    """
+    if isinstance(value, type):
+        return True
+    if isinstance(value, (str, bytes, int, float, complex, bool, list, tuple, dict, set, frozenset, enum.Enum)):
+        return False
+    if value is None or inspect.isroutine(value) or inspect.ismodule(value) or isinstance(value, os.PathLike):
+        return False
+    if hasattr(value, "__array__") or hasattr(value, "__torch_function__") or hasattr(value, "__dlpack__"):
+        return False
+    return hasattr(value, "__dict__")
+
+
+def _is_setting(value: Any) -> bool:
+    """Whether a public attribute value is a setting rather than a method/property/descriptor."""
+    return not (inspect.isroutine(value) or isinstance(value, (property, classmethod, staticmethod)))
+
+
+def _public_names(node: Any) -> list[str]:
+    """Public setting names of a config node, in definition order (base-class fields first).
+
+    Args:
+        node: A class or a config instance.
+
+    Returns:
+        Attribute names not starting with ``_`` whose values are settings (not methods or properties).
+    """
+    cls = node if isinstance(node, type) else type(node)
+    names: dict[str, None] = {}
+    for klass in reversed(cls.__mro__):
+        if klass is object:
+            continue
+        for name, raw in vars(klass).items():
+            if name.startswith("_") or not _is_setting(raw):
+                continue
+            names[name] = None
+    if not isinstance(node, type):
+        for name in vars(node):
+            if not name.startswith("_"):
+                names[name] = None
+    result = []
+    for name in names:
+        # Re-check through getattr: a subclass may replace a setting by a method, or vice versa.
+        if _is_setting(getattr(node, name)):
+            result.append(name)
+    return result
+
+
+def _to_plain(value: Any) -> Any:
+    """Recursively converts config nodes (also inside lists/tuples/dicts) to dicts; leaves other values as-is."""
+    if is_config_node(value):
+        return class_to_dict(value)
+    if isinstance(value, list):
+        return [_to_plain(v) for v in value]
+    if isinstance(value, tuple):
+        return tuple(_to_plain(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _to_plain(v) for k, v in value.items()}
+    return value
+
+
+def class_to_dict(obj: Any) -> dict[str, Any]:
+    """Converts a nested config class or instance to nested dicts.
+
+    Nested classes/instances become nested dicts, including those inside lists, tuples and dict values. Names
+    starting with ``_`` and methods/properties are skipped. Keys follow definition order (inherited fields first).
+    Leaf values are returned as-is (not copied).
+
+    Args:
+        obj: A config class or config instance.
+
+    Returns:
+        A dict mapping public setting names to plain values / nested dicts.
+
+    Raises:
+        TypeError: If ``obj`` is not a config node (e.g. a scalar or a list).
+    """
+    if not is_config_node(obj):
+        raise TypeError(f"class_to_dict expects a config class or instance, got {type(obj).__name__}: {obj!r}")
+    return {name: _to_plain(getattr(obj, name)) for name in _public_names(obj)}
+
+
+def update_class_from_dict(obj: Any, d: dict[str, Any], _prefix: str = "") -> None:
+    """Recursively overwrites settings of a config class or instance from a (nested) dict, in place.
+
+    A dict value given for a nested group updates that group field by field; any other value replaces the setting
+    wholesale (so a dict-valued setting such as ``stiffness = {"joint": 20.0}`` is replaced, not merged).
+
+    Prefer calling this on an object made by :func:`instantiate`. Shared classes are never modified through
+    another object: when ``obj`` is a class and a nested group is inherited from a base class, the group is first
+    replaced on ``obj`` by a fresh subclass of the inherited one; when ``obj`` is an instance whose group is still a
+    class, the group is first replaced on the instance by ``instantiate(group)``.
+
+    Args:
+        obj: A config class or config instance to modify.
+        d: Mapping from setting names to new values; nested dicts address nested groups.
+        _prefix: Dotted path of ``obj`` used in error messages (internal).
+
+    Raises:
+        KeyError: If a key does not name an existing public setting; the message gives the full dotted path.
+        TypeError: If ``obj`` is not a config node, ``d`` is not a dict, or a non-dict / non-node value is given for
+            a nested group.
+    """
+    where = _prefix or "<root>"
+    if not is_config_node(obj):
+        raise TypeError(f"update_class_from_dict: '{where}' is not a config class or instance ({type(obj).__name__})")
+    if not isinstance(d, dict):
+        raise TypeError(f"update_class_from_dict: value for '{where}' must be a dict, got {type(d).__name__}")
+    valid = _public_names(obj)
+    for key, value in d.items():
+        path = f"{_prefix}.{key}" if _prefix else str(key)
+        if not isinstance(key, str) or key not in valid:
+            close = difflib.get_close_matches(str(key), valid, n=3)
+            hint = f" (did you mean: {', '.join(close)}?)" if close else ""
+            raise KeyError(f"unknown config key '{path}'{hint}")
+        current = getattr(obj, key)
+        if is_config_node(current):
+            if isinstance(value, dict):
+                if isinstance(current, type) and not isinstance(obj, type):
+                    # Group still a class on an instance: give the instance its own copy instead of editing the class.
+                    current = instantiate(current)
+                    setattr(obj, key, current)
+                elif isinstance(current, type) and key not in vars(obj):
+                    # Inherited group on a class: detach it so the base class is not modified.
+                    current = type(current.__name__, (current,), {"__module__": current.__module__})
+                    current.__qualname__ = f"{obj.__qualname__}.{key}"
+                    setattr(obj, key, current)
+                update_class_from_dict(current, value, _prefix=path)
+            elif is_config_node(value):
+                setattr(obj, key, value)
+            else:
+                raise TypeError(
+                    f"config key '{path}' is a group; expected a dict of its fields, got {type(value).__name__}"
+                )
+        else:
+            setattr(obj, key, value)
+
+
+def _materialize(value: Any, memo: dict[int, Any]) -> Any:
+    """Deep-copies a setting value, turning nested config nodes (also inside containers) into fresh instances."""
+    if is_config_node(value):
+        return _instantiate_node(value, memo)
+    if isinstance(value, list):
+        return [_materialize(v, memo) for v in value]
+    if isinstance(value, tuple):
+        return tuple(_materialize(v, memo) for v in value)
+    if isinstance(value, dict):
+        return {copy.deepcopy(k, memo): _materialize(v, memo) for k, v in value.items()}
+    return copy.deepcopy(value, memo)
+
+
+def _instantiate_node(node: Any, memo: dict[int, Any]) -> Any:
+    """Creates a new instance of ``node``'s class (without calling ``__init__``) holding copies of its settings."""
+    cls = node if isinstance(node, type) else type(node)
+    instance = cls.__new__(cls)
+    for name in _public_names(node):
+        setattr(instance, name, _materialize(getattr(node, name), memo))
+    return instance
+
+
+def instantiate(cfg_cls: type[T] | T) -> T:
+    """Builds a fresh, fully independent instance tree of a nested config class.
+
+    Every nested class becomes an instance (of that nested class) stored on the parent instance, and every mutable
+    setting (list, dict, tensor, ...) is deep-copied, so editing one instance (``cfg.rewards.scales.x = 1.0`` or
+    ``cfg.env.list.append(...)``) never affects the class, its base classes, or any other instance. Classes inside
+    lists / tuples / dict values are instantiated too. ``__init__`` is not called.
+
+    Passing an existing config instance returns an independent copy of it (instance values override class
+    defaults, nested groups are copied recursively).
+
+    Args:
+        cfg_cls: A config class (or config instance).
+
+    Returns:
+        A new instance; ``isinstance(result, cfg_cls)`` holds, and likewise for every nested group.
+
+    Raises:
+        TypeError: If ``cfg_cls`` is not a config class or instance.
+    """
+    if not is_config_node(cfg_cls):
+        raise TypeError(f"instantiate expects a config class or instance, got {type(cfg_cls).__name__}")
+    return _instantiate_node(cfg_cls, {})

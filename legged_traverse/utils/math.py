@@ -1,0 +1,264 @@
+"""Batched quaternion and angle helpers for torch tensors.
+
+All quaternions use MuJoCo's **scalar-first** ``(w, x, y, z)`` layout (Isaac Gym uses ``(x, y, z, w)``; do not mix
+them). Every function works on any device and floating dtype and accepts arbitrary leading batch dimensions; the
+shapes below are written for a single batch dimension ``N`` for readability. Where two tensor arguments are given,
+their leading dimensions are broadcast against each other.
+
+Rotation functions (:func:`quat_rotate`, :func:`quat_rotate_inverse`, :func:`projected_gravity`) assume unit
+quaternions, like their MuJoCo counterparts; call :func:`normalize` first if in doubt.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+__all__ = [
+    "normalize",
+    "projected_gravity",
+    "quat_conjugate",
+    "quat_from_angle_axis",
+    "quat_from_euler_xyz",
+    "quat_mul",
+    "quat_rotate",
+    "quat_rotate_inverse",
+    "wrap_to_pi",
+    "yaw_from_quat",
+]
+
+
+def _check_last_dim(x: torch.Tensor, size: int, name: str) -> None:
+    """Raises a ValueError unless ``x`` is a tensor whose last dimension has length ``size``."""
+    if not isinstance(x, torch.Tensor):
+        raise TypeError(f"{name} must be a torch.Tensor, got {type(x).__name__}")
+    if x.ndim == 0 or x.shape[-1] != size:
+        raise ValueError(f"{name} must have shape (..., {size}), got {tuple(x.shape)}")
+
+
+def _as_tensor_like(x: torch.Tensor | float, ref: torch.Tensor) -> torch.Tensor:
+    """Converts a python scalar (or tensor) to a tensor on ``ref``'s device, in ``ref``'s dtype if not a tensor."""
+    if isinstance(x, torch.Tensor):
+        return x.to(device=ref.device)
+    return torch.as_tensor(x, dtype=ref.dtype, device=ref.device)
+
+
+def _broadcast_quat_vec(q: torch.Tensor, v: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Validates quaternions (..., 4) and vectors (..., 3) and broadcasts their leading dimensions together."""
+    _check_last_dim(q, 4, "q")
+    _check_last_dim(v, 3, "v")
+    batch = torch.broadcast_shapes(q.shape[:-1], v.shape[:-1])
+    return q.expand(*batch, 4), v.expand(*batch, 3)
+
+
+def normalize(x: torch.Tensor, eps: float = 1e-9) -> torch.Tensor:
+    """Scales vectors (e.g. quaternions) to unit Euclidean norm along the last dimension.
+
+    Args:
+        x: Vectors to normalise. Shape: (N, D), e.g. (N, 4) for quaternions.
+        eps: Lower bound on the norm, so zero vectors map to zero instead of NaN.
+
+    Returns:
+        Unit vectors. Shape: (N, D).
+    """
+    if not isinstance(x, torch.Tensor):
+        raise TypeError(f"x must be a torch.Tensor, got {type(x).__name__}")
+    return x / torch.linalg.vector_norm(x, dim=-1, keepdim=True).clamp_min(eps)
+
+
+def quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Hamilton product ``a * b`` (same as ``mujoco.mju_mulQuat``): applying the result rotates by ``b`` then ``a``.
+
+    Args:
+        a: Left quaternions (w, x, y, z). Shape: (N, 4).
+        b: Right quaternions (w, x, y, z). Shape: (N, 4).
+
+    Returns:
+        Products (w, x, y, z). Shape: (N, 4).
+    """
+    _check_last_dim(a, 4, "a")
+    _check_last_dim(b, 4, "b")
+    a, b = torch.broadcast_tensors(a, b)
+    aw, ax, ay, az = a.unbind(-1)
+    bw, bx, by, bz = b.unbind(-1)
+    w = aw * bw - ax * bx - ay * by - az * bz
+    x = aw * bx + ax * bw + ay * bz - az * by
+    y = aw * by - ax * bz + ay * bw + az * bx
+    z = aw * bz + ax * by - ay * bx + az * bw
+    return torch.stack((w, x, y, z), dim=-1)
+
+
+def quat_conjugate(q: torch.Tensor) -> torch.Tensor:
+    """Quaternion conjugate (same as ``mujoco.mju_negQuat``); the inverse rotation for unit quaternions.
+
+    Args:
+        q: Quaternions (w, x, y, z). Shape: (N, 4).
+
+    Returns:
+        Conjugates (w, -x, -y, -z). Shape: (N, 4).
+    """
+    _check_last_dim(q, 4, "q")
+    return torch.cat((q[..., :1], -q[..., 1:]), dim=-1)
+
+
+def quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Rotates vectors by unit quaternions, i.e. maps body-frame vectors to the world frame (``mju_rotVecQuat``).
+
+    Args:
+        q: Unit quaternions (w, x, y, z) giving the body orientation in the world. Shape: (N, 4).
+        v: Vectors expressed in the body frame. Shape: (N, 3).
+
+    Returns:
+        The same vectors expressed in the world frame. Shape: (N, 3).
+    """
+    q, v = _broadcast_quat_vec(q, v)
+    w = q[..., :1]
+    u = q[..., 1:]
+    t = 2.0 * torch.linalg.cross(u, v, dim=-1)
+    return v + w * t + torch.linalg.cross(u, t, dim=-1)
+
+
+def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Rotates vectors by the inverse of unit quaternions, i.e. maps world-frame vectors to the body frame.
+
+    Args:
+        q: Unit quaternions (w, x, y, z) giving the body orientation in the world. Shape: (N, 4).
+        v: Vectors expressed in the world frame. Shape: (N, 3).
+
+    Returns:
+        The same vectors expressed in the body frame. Shape: (N, 3).
+    """
+    q, v = _broadcast_quat_vec(q, v)
+    w = q[..., :1]
+    u = q[..., 1:]
+    t = 2.0 * torch.linalg.cross(u, v, dim=-1)
+    return v - w * t + torch.linalg.cross(u, t, dim=-1)
+
+
+def quat_from_angle_axis(angle: torch.Tensor | float, axis: torch.Tensor) -> torch.Tensor:
+    """Builds quaternions rotating by ``angle`` (right-hand rule) about ``axis`` (``mju_axisAngle2Quat``).
+
+    The axis is normalised internally, so it need not have unit length (a zero axis gives a non-unit result).
+
+    Args:
+        angle: Rotation angles in radians. Shape: (N,) (or a python float).
+        axis: Rotation axes. Shape: (N, 3).
+
+    Returns:
+        Unit quaternions (w, x, y, z). Shape: (N, 4).
+    """
+    _check_last_dim(axis, 3, "axis")
+    angle = _as_tensor_like(angle, axis)
+    half = 0.5 * angle
+    axis = normalize(axis)
+    w = torch.cos(half).unsqueeze(-1)
+    xyz = torch.sin(half).unsqueeze(-1) * axis
+    w = w.expand(*xyz.shape[:-1], 1)
+    return torch.cat((w, xyz), dim=-1)
+
+
+def quat_from_euler_xyz(
+    roll: torch.Tensor | float,
+    pitch: torch.Tensor | float,
+    yaw: torch.Tensor | float,
+    extrinsic: bool = False,
+) -> torch.Tensor:
+    """Builds quaternions from roll/pitch/yaw Euler angles about the x, y and z axes.
+
+    Convention (default, ``extrinsic=False``): **intrinsic x-y'-z''**, identical to MuJoCo's default
+    ``eulerseq="xyz"`` and to ``mujoco.mju_euler2Quat(quat, [roll, pitch, yaw], "xyz")``:
+    ``q = q_x(roll) * q_y(pitch) * q_z(yaw)``, i.e. rotate about body x, then the new body y, then the new body z.
+
+    With ``extrinsic=True``: **extrinsic X-Y-Z** (= intrinsic z-y'-x'', the usual aerospace roll-pitch-yaw and
+    Isaac Gym / legged_gym's ``quat_from_euler_xyz`` convention, apart from the component order), identical to
+    ``mujoco.mju_euler2Quat(quat, euler, "XYZ")``: ``q = q_z(yaw) * q_y(pitch) * q_x(roll)``. In this convention the
+    yaw angle is the heading returned by :func:`yaw_from_quat`.
+
+    The two conventions agree when at most one of the angles is nonzero; in general they differ.
+
+    Args:
+        roll: Rotation angles about x in radians. Shape: (N,).
+        pitch: Rotation angles about y in radians. Shape: (N,).
+        yaw: Rotation angles about z in radians. Shape: (N,).
+        extrinsic: Use the extrinsic X-Y-Z convention instead of MuJoCo's intrinsic x-y-z.
+
+    Returns:
+        Unit quaternions (w, x, y, z). Shape: (N, 4).
+    """
+    ref = next((t for t in (roll, pitch, yaw) if isinstance(t, torch.Tensor)), None)
+    if ref is None:
+        ref = torch.zeros((), dtype=torch.get_default_dtype())
+    roll, pitch, yaw = (_as_tensor_like(t, ref) for t in (roll, pitch, yaw))
+    roll, pitch, yaw = torch.broadcast_tensors(roll, pitch, yaw)
+    cr, sr = torch.cos(0.5 * roll), torch.sin(0.5 * roll)
+    cp, sp = torch.cos(0.5 * pitch), torch.sin(0.5 * pitch)
+    cy, sy = torch.cos(0.5 * yaw), torch.sin(0.5 * yaw)
+    if extrinsic:
+        # q_z(yaw) * q_y(pitch) * q_x(roll)
+        w = cr * cp * cy + sr * sp * sy
+        x = sr * cp * cy - cr * sp * sy
+        y = cr * sp * cy + sr * cp * sy
+        z = cr * cp * sy - sr * sp * cy
+    else:
+        # q_x(roll) * q_y(pitch) * q_z(yaw)
+        w = cr * cp * cy - sr * sp * sy
+        x = sr * cp * cy + cr * sp * sy
+        y = cr * sp * cy - sr * cp * sy
+        z = cr * cp * sy + sr * sp * cy
+    return torch.stack((w, x, y, z), dim=-1)
+
+
+def yaw_from_quat(q: torch.Tensor) -> torch.Tensor:
+    """Heading angle: the angle of the body x-axis projected onto the world xy plane, measured from world x.
+
+    Equals the yaw of the extrinsic X-Y-Z (z-y'-x'') Euler decomposition. The result does not depend on the
+    quaternion's norm or sign. If the body x-axis is vertical the heading is undefined and 0 is returned.
+
+    Args:
+        q: Quaternions (w, x, y, z). Shape: (N, 4).
+
+    Returns:
+        Heading angles in radians, in (-pi, pi]. Shape: (N,).
+    """
+    _check_last_dim(q, 4, "q")
+    w, x, y, z = q.unbind(-1)
+    # World-frame body x-axis = first column of the rotation matrix, scaled by |q|^2.
+    heading_x = w * w + x * x - y * y - z * z
+    heading_y = 2.0 * (w * z + x * y)
+    return torch.atan2(heading_y, heading_x)
+
+
+def wrap_to_pi(x: torch.Tensor) -> torch.Tensor:
+    """Wraps angles to the interval (-pi, pi] (same interval as ``atan2``; ``pi`` and ``-pi`` both map to ``pi``).
+
+    Args:
+        x: Angles in radians, any shape. Integer tensors are converted to the default float dtype.
+
+    Returns:
+        Wrapped angles, same shape as ``x``.
+    """
+    if not isinstance(x, torch.Tensor):
+        raise TypeError(f"x must be a torch.Tensor, got {type(x).__name__}")
+    if not x.is_floating_point():
+        x = x.to(torch.get_default_dtype())
+    r = torch.remainder(x, 2.0 * math.pi)  # in [0, 2pi), up to rounding
+    return torch.where(r > math.pi, r - 2.0 * math.pi, r)
+
+
+def projected_gravity(q: torch.Tensor) -> torch.Tensor:
+    """Unit gravity direction ``(0, 0, -1)`` expressed in the body frame, i.e. ``quat_rotate_inverse(q, [0, 0, -1])``.
+
+    Args:
+        q: Unit quaternions (w, x, y, z) giving the body orientation in the world. Shape: (N, 4).
+
+    Returns:
+        Gravity direction in the body frame; ``(0, 0, -1)`` for an upright body. Shape: (N, 3).
+    """
+    _check_last_dim(q, 4, "q")
+    w, x, y, z = q.unbind(-1)
+    # Minus the third row of the rotation matrix R(q) (body -> world), i.e. -R^T e_z.
+    gx = 2.0 * (w * y - x * z)
+    gy = -2.0 * (w * x + y * z)
+    gz = 2.0 * (x * x + y * y) - 1.0
+    return torch.stack((gx, gy, gz), dim=-1)

@@ -1,0 +1,250 @@
+"""Tests for legged_traverse.utils.config."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from legged_traverse.utils.config import class_to_dict, instantiate, is_config_node, update_class_from_dict
+
+
+def _make_cfgs() -> tuple[type, type]:
+    """Builds fresh Base/Child config classes per test so in-place class edits cannot leak between tests."""
+
+    class Base:
+        seed = 1
+        _private = "hidden"
+
+        class env:
+            num_envs = 4096
+            obs_dims = [48, 187]
+
+        class rewards:
+            soft_limit = 0.9
+
+            class scales:
+                tracking_lin_vel = 1.0
+                torques = -1e-5
+
+        class control:
+            stiffness = {"hip": 20.0, "knee": 25.0}
+
+        class terrain:
+            class flat:
+                friction = 1.0
+
+            class rough:
+                friction = 0.5
+
+            kinds = [flat, rough]
+
+        def helper(self) -> int:
+            return 3
+
+        @property
+        def derived(self) -> int:
+            return 4
+
+        @staticmethod
+        def static_helper() -> int:
+            return 5
+
+    class Child(Base):
+        seed = 2
+
+        class rewards(Base.rewards):
+            class scales(Base.rewards.scales):
+                torques = -2e-4
+                feet_air_time = 1.0
+
+    return Base, Child
+
+
+def test_class_to_dict_nested() -> None:
+    Base, _ = _make_cfgs()
+    d = class_to_dict(Base)
+    assert d == {
+        "seed": 1,
+        "env": {"num_envs": 4096, "obs_dims": [48, 187]},
+        "rewards": {"soft_limit": 0.9, "scales": {"tracking_lin_vel": 1.0, "torques": -1e-5}},
+        "control": {"stiffness": {"hip": 20.0, "knee": 25.0}},
+        "terrain": {
+            "flat": {"friction": 1.0},
+            "rough": {"friction": 0.5},
+            "kinds": [{"friction": 1.0}, {"friction": 0.5}],
+        },
+    }
+    # Definition order, inherited fields first.
+    assert list(d) == ["seed", "env", "rewards", "control", "terrain"]
+
+
+def test_class_to_dict_inheritance_and_instances() -> None:
+    _, Child = _make_cfgs()
+    d = class_to_dict(Child)
+    assert d["seed"] == 2
+    assert d["rewards"] == {
+        "soft_limit": 0.9,
+        "scales": {"tracking_lin_vel": 1.0, "torques": -2e-4, "feet_air_time": 1.0},
+    }
+    assert d["env"]["num_envs"] == 4096
+    cfg = instantiate(Child)
+    cfg.env.num_envs = 7
+    cfg.extra = "added"
+    d2 = class_to_dict(cfg)
+    assert d2["env"]["num_envs"] == 7 and d2["extra"] == "added"
+    assert {k: v for k, v in d2.items() if k not in ("env", "extra")} == {k: v for k, v in d.items() if k != "env"}
+
+
+def test_class_to_dict_tuples_and_leaves() -> None:
+    class A:
+        class g1:
+            v = 1
+
+        class g2:
+            v = 2
+
+        groups = (g1, g2)
+        mixed = [g1, 3, "s", None]
+        tensor = torch.zeros(2)
+        dtype = torch.float32
+
+    d = class_to_dict(A)
+    assert d["groups"] == ({"v": 1}, {"v": 2})
+    assert d["mixed"] == [{"v": 1}, 3, "s", None]
+    assert d["dtype"] is torch.float32
+    assert isinstance(d["tensor"], torch.Tensor)
+    with pytest.raises(TypeError):
+        class_to_dict(3)
+
+
+def test_is_config_node() -> None:
+    Base, _ = _make_cfgs()
+    assert is_config_node(Base) and is_config_node(instantiate(Base))
+    for leaf in (1, 1.0, "s", None, [Base], {"a": 1}, torch.zeros(1), torch.float32, len):
+        assert not is_config_node(leaf)
+
+
+def test_update_class_from_dict_on_instance() -> None:
+    Base, _ = _make_cfgs()
+    cfg = instantiate(Base)
+    update_class_from_dict(
+        cfg,
+        {"seed": 9, "env": {"num_envs": 16}, "rewards": {"scales": {"torques": -1.0}}, "control": {"stiffness": {}}},
+    )
+    assert cfg.seed == 9
+    assert cfg.env.num_envs == 16 and cfg.env.obs_dims == [48, 187]
+    assert cfg.rewards.scales.torques == -1.0 and cfg.rewards.scales.tracking_lin_vel == 1.0
+    assert cfg.control.stiffness == {}  # dict-valued settings are replaced, not merged
+    assert Base.seed == 1 and Base.env.num_envs == 4096 and Base.rewards.scales.torques == -1e-5
+
+
+def test_update_class_from_dict_round_trip() -> None:
+    _, Child = _make_cfgs()
+    d = class_to_dict(Child)
+    cfg = instantiate(Child)
+    cfg.seed = 123
+    cfg.rewards.scales.torques = 0.0
+    update_class_from_dict(cfg, d)
+    assert class_to_dict(cfg) == d
+
+
+@pytest.mark.parametrize(
+    ("update", "path"),
+    [
+        ({"sed": 3}, "sed"),
+        ({"env": {"num_env": 3}}, "env.num_env"),
+        ({"rewards": {"scales": {"tracking_lin_vell": 2.0}}}, "rewards.scales.tracking_lin_vell"),
+        ({"_private": 1}, "_private"),
+        ({"helper": 1}, "helper"),
+    ],
+)
+def test_update_unknown_key_raises_with_dotted_path(update: dict, path: str) -> None:
+    Base, _ = _make_cfgs()
+    cfg = instantiate(Base)
+    with pytest.raises(KeyError) as excinfo:
+        update_class_from_dict(cfg, update)
+    message = str(excinfo.value)
+    assert f"'{path}'" in message
+    assert "\n" not in message
+
+
+def test_update_unknown_key_suggests_close_match() -> None:
+    Base, _ = _make_cfgs()
+    with pytest.raises(KeyError, match="did you mean: tracking_lin_vel"):
+        update_class_from_dict(instantiate(Base), {"rewards": {"scales": {"tracking_lin_vell": 2.0}}})
+
+
+def test_update_group_with_scalar_raises() -> None:
+    Base, _ = _make_cfgs()
+    with pytest.raises(TypeError, match=r"rewards\.scales"):
+        update_class_from_dict(instantiate(Base), {"rewards": {"scales": 1.0}})
+
+
+def test_update_class_does_not_modify_base_class() -> None:
+    Base, Child = _make_cfgs()
+    update_class_from_dict(Child, {"env": {"num_envs": 8}, "rewards": {"scales": {"torques": 3.0}}})
+    assert Child.env.num_envs == 8 and Child.rewards.scales.torques == 3.0
+    assert Base.env.num_envs == 4096  # inherited group was detached, not edited
+    assert issubclass(Child.env, Base.env)
+
+
+def test_instantiate_no_leakage_between_instances_and_class() -> None:
+    Base, _ = _make_cfgs()
+    a = instantiate(Base)
+    b = instantiate(Base)
+    assert a.rewards is not b.rewards and a.rewards.scales is not b.rewards.scales
+    a.rewards.scales.tracking_lin_vel = 5.0
+    a.env.obs_dims.append(1)
+    a.control.stiffness["hip"] = 0.0
+    a.terrain.kinds[0].friction = 0.1
+    assert b.rewards.scales.tracking_lin_vel == 1.0
+    assert Base.rewards.scales.tracking_lin_vel == 1.0
+    assert b.env.obs_dims == [48, 187] and Base.env.obs_dims == [48, 187]
+    assert b.control.stiffness["hip"] == 20.0 and Base.control.stiffness["hip"] == 20.0
+    assert b.terrain.kinds[0].friction == 1.0 and Base.terrain.flat.friction == 1.0
+    # Nested groups are instances of their nested classes, stored on the instance itself.
+    assert (
+        isinstance(a, Base)
+        and isinstance(a.rewards, Base.rewards)
+        and isinstance(a.rewards.scales, Base.rewards.scales)
+    )
+    assert "rewards" in vars(a) and "scales" in vars(a.rewards)
+    # Methods and properties keep working; private attributes stay reachable through the class.
+    assert a.helper() == 3 and a.derived == 4 and a.static_helper() == 5 and a._private == "hidden"
+
+
+def test_instantiate_subclass_override_keeps_inherited_fields() -> None:
+    Base, Child = _make_cfgs()
+    c = instantiate(Child)
+    assert c.seed == 2
+    assert c.rewards.soft_limit == 0.9
+    assert c.rewards.scales.tracking_lin_vel == 1.0
+    assert c.rewards.scales.torques == -2e-4
+    assert c.rewards.scales.feet_air_time == 1.0
+    assert c.env.num_envs == 4096
+    c.rewards.scales.tracking_lin_vel = 7.0
+    c.env.num_envs = 1
+    assert Base.rewards.scales.tracking_lin_vel == 1.0 and Child.rewards.scales.tracking_lin_vel == 1.0
+    assert Base.env.num_envs == 4096
+    assert instantiate(Base).rewards.scales.torques == -1e-5
+
+
+def test_instantiate_tensors_are_copied() -> None:
+    class A:
+        t = torch.zeros(3)
+
+    a = instantiate(A)
+    a.t += 1
+    assert float(A.t.sum()) == 0.0
+
+
+def test_instantiate_from_instance_copies() -> None:
+    Base, _ = _make_cfgs()
+    a = instantiate(Base)
+    a.env.num_envs = 3
+    b = instantiate(a)
+    assert b.env.num_envs == 3 and b.env is not a.env
+    b.env.obs_dims.append(0)
+    assert a.env.obs_dims == [48, 187]
+    with pytest.raises(TypeError):
+        instantiate(5)
