@@ -13,7 +13,7 @@ import numpy as np
 import torch
 import warp as wp
 
-wp.config.quiet = True  # kernel load/compile chatter hides the training log
+wp.config.log_level = 30  # kernel load/compile chatter hides the training log
 
 import mujoco_warp as mjw
 from mujoco_warp._src.types import OverflowType

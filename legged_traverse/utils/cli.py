@@ -1,0 +1,96 @@
+"""Command-line arguments shared by train.py and play.py (legged_gym's names), and the one-line error guard."""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import os
+import random
+import sys
+
+import numpy as np
+import torch
+
+
+
+def _user_errors() -> tuple[type[BaseException], ...]:
+    """Errors that are the user's to fix: printed as one line, exit status 1, no traceback."""
+    from legged_traverse.sim.warp_sim import SimOverflowError
+    from rsl_ext.runners.on_policy_runner import CheckpointError
+
+    return (KeyError, ValueError, FileNotFoundError, CheckpointError, SimOverflowError)
+
+
+def base_parser(description: str) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--task", default="go2_flat", help="registered task name")
+    p.add_argument("--num_envs", type=int, default=None, help="number of parallel envs (default: the task's)")
+    p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility (no viewer)")
+    p.add_argument("--resume", action="store_true", help="resume training from a checkpoint")
+    p.add_argument("--load_run", default=None, help="run folder name or path (default: the latest run)")
+    p.add_argument("--checkpoint", type=int, default=None, help="checkpoint iteration (default: the latest)")
+    p.add_argument("--experiment_name", default=None)
+    p.add_argument("--run_name", default=None)
+    p.add_argument("--max_iterations", type=int, default=None)
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--device", default=None, help="cuda:0 or cpu (default: cuda:0 when available)")
+    p.add_argument("--logs_root", default=None, help="where logs/ lives (default: the repository's logs/)")
+    return p
+
+
+def default_device(requested: str | None) -> str:
+    if requested:
+        if requested.startswith("cuda") and not torch.cuda.is_available():
+            raise ValueError(f"--device {requested}: torch sees no CUDA device on this machine; use --device cpu")
+        return requested
+    return "cuda:0" if torch.cuda.is_available() else "cpu"
+
+
+def apply_overrides(env_cfg, train_cfg, args) -> None:
+    """Apply the CLI's values to fresh config instances (never to the registered classes)."""
+    if args.num_envs is not None:
+        if args.num_envs < 1:
+            raise ValueError(f"--num_envs must be at least 1, got {args.num_envs}")
+        env_cfg.env.num_envs = args.num_envs
+    r = train_cfg.runner
+    if args.seed is not None:
+        train_cfg.seed = args.seed
+    if args.max_iterations is not None:
+        if args.max_iterations < 0:
+            raise ValueError(f"--max_iterations must be non-negative, got {args.max_iterations}")
+        r.max_iterations = args.max_iterations
+    if args.experiment_name:
+        r.experiment_name = args.experiment_name
+    if args.run_name:
+        r.run_name = args.run_name
+    if args.resume:
+        r.resume = True
+    if args.load_run is not None:
+        r.load_run = args.load_run
+    if args.checkpoint is not None:
+        r.checkpoint = args.checkpoint
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def one_line_errors(main):
+    """Run ``main``; a user error becomes ``error: <message>`` on stderr and exit status 1.
+
+    Set ``LEGGED_TRAVERSE_TRACEBACK=1`` to see the full traceback instead."""
+
+    @functools.wraps(main)
+    def wrapper(*a, **kw):
+        if os.environ.get("LEGGED_TRAVERSE_TRACEBACK"):
+            return main(*a, **kw)
+        try:
+            return main(*a, **kw)
+        except _user_errors() as e:
+            msg = str(e.args[0]) if isinstance(e, KeyError) and e.args else str(e)
+            print(f"error: {msg}", file=sys.stderr)
+            sys.exit(1)
+
+    return wrapper

@@ -1,0 +1,65 @@
+"""Run directories: ``logs/<experiment>/<YYYY-MM-DD_HH-MM-SS>_<run>/model_<it>.pt`` and how to find them again."""
+
+from __future__ import annotations
+
+import os
+import re
+from datetime import datetime
+
+_MODEL_RE = re.compile(r"^model_(\d+)\.pt$")
+
+
+class RunNotFoundError(FileNotFoundError):
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def new_run_dir(logs_root: str, experiment: str, run_name: str = "") -> str:
+    """A fresh run directory name (ISO time first, so names sort by time across months and years)."""
+    stamp = datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    name = f"{stamp}_{run_name}" if run_name else stamp
+    return os.path.join(logs_root, experiment, name)
+
+
+def list_runs(experiment_dir: str) -> list[str]:
+    """Run directories of an experiment, oldest first (``exported`` and other non-run folders excluded)."""
+    if not os.path.isdir(experiment_dir):
+        return []
+    runs = [d for d in os.listdir(experiment_dir) if re.match(r"^\d{4}-\d{2}-\d{2}_\d{2}-\d{2}-\d{2}", d)]
+    return sorted(runs)
+
+
+def checkpoints(run_dir: str) -> list[int]:
+    """Iterations with a ``model_<it>.pt`` in ``run_dir``, ascending."""
+    return sorted(int(m.group(1)) for f in os.listdir(run_dir) if (m := _MODEL_RE.match(f)))
+
+
+def resolve_checkpoint(logs_root: str, experiment: str, load_run: str | int = -1, checkpoint: int = -1) -> str:
+    """Path of the checkpoint to load.
+
+    Args:
+        load_run: Run folder name, an absolute/relative path to a run folder, or -1 for the latest run.
+        checkpoint: Iteration, or -1 for the latest checkpoint of the run.
+
+    Raises:
+        RunNotFoundError: with a one-line message naming what is missing.
+    """
+    experiment_dir = os.path.join(logs_root, experiment)
+    if str(load_run) in ("-1", ""):
+        runs = list_runs(experiment_dir)
+        if not runs:
+            raise RunNotFoundError(f"no runs in {experiment_dir}: train first or pass --load_run")
+        run_dir = os.path.join(experiment_dir, runs[-1])
+    elif os.path.isdir(str(load_run)):
+        run_dir = str(load_run)
+    else:
+        run_dir = os.path.join(experiment_dir, str(load_run))
+        if not os.path.isdir(run_dir):
+            raise RunNotFoundError(f"run {load_run!r} not found in {experiment_dir}")
+    its = checkpoints(run_dir)
+    if not its:
+        raise RunNotFoundError(f"no model_<it>.pt checkpoints in {run_dir}")
+    it = its[-1] if int(checkpoint) == -1 else int(checkpoint)
+    if it not in its:
+        raise RunNotFoundError(f"checkpoint model_{it}.pt not in {run_dir} (available: {its[-5:]})")
+    return os.path.join(run_dir, f"model_{it}.pt")

@@ -1,0 +1,72 @@
+"""rsl-rl-lib's OnPolicyRunner with atomic checkpoints and one-line errors for unusable checkpoints."""
+
+from __future__ import annotations
+
+import os
+
+import torch
+from rsl_rl.runners import OnPolicyRunner
+
+from legged_traverse.utils.io import atomic_torch_save
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint that cannot be used: missing, unreadable, or made for other networks."""
+
+
+def load_checkpoint_file(path: str, map_location: str | None = None) -> dict:
+    """Read a checkpoint with a clear error for a missing, corrupt or foreign file."""
+    if not os.path.isfile(path):
+        raise CheckpointError(f"checkpoint not found: {path}")
+    try:
+        loaded = torch.load(path, weights_only=False, map_location=map_location)
+    except Exception as e:  # torch raises many types for truncated / non-zip / pickle-corrupt files
+        raise CheckpointError(f"checkpoint {path} is corrupt or not a torch file ({type(e).__name__})") from None
+    if not isinstance(loaded, dict) or "actor_state_dict" not in loaded:
+        raise CheckpointError(f"checkpoint {path} is not an rsl-rl checkpoint (no actor_state_dict)")
+    return loaded
+
+
+def _mismatch_summary(model: torch.nn.Module, state: dict) -> str:
+    own = model.state_dict()
+    missing = sorted(set(own) - set(state))
+    unexpected = sorted(set(state) - set(own))
+    shapes = [f"{k} {tuple(state[k].shape)} vs {tuple(v.shape)}" for k, v in own.items()
+              if k in state and tuple(state[k].shape) != tuple(v.shape)]
+    parts = []
+    if shapes:
+        parts.append("shape mismatch: " + "; ".join(shapes[:3]))
+    if missing:
+        parts.append("missing: " + ", ".join(missing[:3]))
+    if unexpected:
+        parts.append("unexpected: " + ", ".join(unexpected[:3]))
+    return " | ".join(parts) or "unknown difference"
+
+
+class LeggedOnPolicyRunner(OnPolicyRunner):
+    """OnPolicyRunner whose checkpoints are written atomically (a crash never leaves a half-written file) and
+    whose ``load`` names the mismatched network instead of failing deep inside ``load_state_dict``."""
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = infos
+        atomic_torch_save(saved, path)
+        self.logger.save_model(path, self.current_learning_iteration)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
+             map_location: str | None = None) -> dict:
+        loaded = load_checkpoint_file(path, map_location=map_location)
+        for part, model in (("actor", self.alg.get_policy()), ("critic", getattr(self.alg, "_raw_critic", None))):
+            key = f"{part}_state_dict"
+            if model is None or key not in loaded or (load_cfg is not None and not load_cfg.get(part)):
+                continue
+            try:
+                model.load_state_dict(loaded[key], strict=strict)
+            except RuntimeError:
+                raise CheckpointError(
+                    f"checkpoint {path}: the {part} network does not match the config ({_mismatch_summary(model, loaded[key])})"
+                ) from None
+        if self.alg.load(loaded, load_cfg, strict):
+            self.current_learning_iteration = loaded["iter"]
+        return loaded["infos"]
