@@ -1,0 +1,53 @@
+"""Plot training curves from a run's TensorBoard events: ``python -m legged_traverse.scripts.plot_curves RUN_DIR OUT.png``."""
+
+from __future__ import annotations
+
+import argparse
+
+from legged_traverse.utils.cli import one_line_errors
+
+DEFAULT_TAGS = ("Train/mean_reward", "/metrics/lin_vel_error", "Train/mean_episode_length")
+
+
+def plot(run_dir: str, out_png: str, tags=DEFAULT_TAGS, title: str = "") -> dict[str, float]:
+    """Write a PNG with one panel per tag; returns each tag's last value."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    ea = EventAccumulator(run_dir)
+    ea.Reload()
+    present = [t for t in tags if t in ea.Tags()["scalars"]]
+    if not present:
+        raise FileNotFoundError(f"no TensorBoard scalars {list(tags)} in {run_dir}")
+    fig, axes = plt.subplots(1, len(present), figsize=(5 * len(present), 3.6))
+    axes = [axes] if len(present) == 1 else axes
+    last = {}
+    for ax, tag in zip(axes, present):
+        ev = ea.Scalars(tag)
+        ax.plot([e.step for e in ev], [e.value for e in ev])
+        ax.set_xlabel("PPO iteration")
+        ax.set_title(tag)
+        ax.grid(alpha=0.3)
+        last[tag] = ev[-1].value
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=110)
+    return last
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("run_dir")
+    p.add_argument("out_png")
+    p.add_argument("--title", default="")
+    a = p.parse_args(argv)
+    print(plot(a.run_dir, a.out_png, title=a.title))
+
+
+if __name__ == "__main__":
+    main()
