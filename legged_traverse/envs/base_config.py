@@ -123,9 +123,13 @@ class LeggedRobotCfg:
             gravity = 0.05
 
     class observations:
+        """Each list is an observation group of named terms (see envs/observations.py)."""
+
         policy = ["base_ang_vel", "projected_gravity", "commands", "dof_pos", "dof_vel", "actions"]
         privileged = ["friction", "added_mass", "com_displacement", "motor_strength"]
-        critic_extra = ["base_lin_vel"]  # true base velocity: a label group, no actor reads it
+        base_velocity = ["base_lin_vel"]  # true base velocity: a label group, no actor reads it
+        noisy_groups = ["policy"]  # groups that get sensor noise
+        history_length = 0  # > 0: a "history" group of the last K policy observations, oldest first, flattened
 
     class sim:
         dt = 0.005
@@ -149,7 +153,7 @@ class LeggedRobotCfgPPO:
         run_name = ""
         logger = "tensorboard"
         check_for_nan = True
-        obs_groups = {"actor": ["policy"], "critic": ["policy", "privileged", "critic_extra"]}
+        obs_groups = {"actor": ["policy"], "critic": ["policy", "privileged", "base_velocity"]}
         # resume
         resume = False
         load_run = -1  # -1: the latest run

@@ -94,12 +94,16 @@ class LeggedRobot(VecEnv):
         scene = build_scene(
             c.asset.file, list(c.asset.link_bodies), c.sim.dt, int(c.sim.solver_iterations), int(c.sim.ls_iterations)
         )
-        m = scene.model
+        self._configure_model(scene.model)
+        return scene
+
+    def _configure_model(self, m: mujoco.MjModel) -> None:
+        """Task settings that live in the model: floor friction and the PD gains of the position actuators."""
+        c = self.cfg
         m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM), 0] = c.terrain.friction
         m.actuator_gainprm[:, 0] = c.control.stiffness
         m.actuator_biasprm[:, 1] = -c.control.stiffness
         m.actuator_biasprm[:, 2] = -c.control.damping
-        return scene
 
     def _init_indices(self) -> None:
         m, c, dev = self.scene.model, self.cfg, self.device
@@ -163,12 +167,19 @@ class LeggedRobot(VecEnv):
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
 
     def _make_observation_groups(self) -> dict[str, ObservationGroup]:
-        o = self.cfg.observations
-        return {
-            "policy": ObservationGroup("policy", list(o.policy), self.cfg, noisy=True),
-            "privileged": ObservationGroup("privileged", list(o.privileged), self.cfg, noisy=False),
-            "critic_extra": ObservationGroup("critic_extra", list(o.critic_extra), self.cfg, noisy=False),
-        }
+        spec = class_to_dict(self.cfg.observations)
+        noisy = set(spec.pop("noisy_groups", []))
+        self.history_length = int(spec.pop("history_length", 0))
+        if self.history_length < 0:
+            raise ValueError(f"observations.history_length must be non-negative, got {self.history_length}")
+        unknown = sorted(noisy - set(spec))
+        if unknown:
+            raise KeyError(f"observations.noisy_groups names unknown groups {unknown}")
+        if self.history_length and "policy" not in spec:
+            raise KeyError("observations.history_length needs a 'policy' group to stack")
+        self.history = None  # (num_envs, history_length, policy_dim), filled on first use
+        self.history_fresh = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        return {name: ObservationGroup(name, list(terms), self.cfg, noisy=name in noisy) for name, terms in spec.items()}
 
     # ================================================================== VecEnv
     def get_observations(self) -> TensorDict:
@@ -285,7 +296,21 @@ class LeggedRobot(VecEnv):
 
     def _compute_observations(self) -> TensorDict:
         groups = {name: g.compute(self) for name, g in self.obs_groups.items()}
+        if self.history_length:
+            groups["history"] = self._push_history(groups["policy"])
         return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
+
+    def _push_history(self, policy_obs: torch.Tensor) -> torch.Tensor:
+        """Append this step's policy observation to the history (the one place it advances); envs reset since the
+        last push start with their history filled by the current observation. Shape: (num_envs, K * dim)."""
+        stacked = policy_obs.unsqueeze(1).expand(-1, self.history_length, -1)
+        if self.history is None:
+            self.history = stacked.clone()
+        else:
+            shifted = torch.cat([self.history[:, 1:], policy_obs.unsqueeze(1)], dim=1)
+            self.history = torch.where(self.history_fresh.view(-1, 1, 1), stacked, shifted)
+        self.history_fresh.zero_()
+        return self.history.flatten(1)
 
     # ================================================================== resets
     def reset_idx(self, env_ids: torch.Tensor) -> None:
@@ -302,6 +327,7 @@ class LeggedRobot(VecEnv):
         for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
             buf[env_ids] = 0.0
         self.last_feet_contact[env_ids] = False
+        self.history_fresh[env_ids] = True
         self.episode_length_buf[env_ids] = 0
         for s in self.episode_sums.values():
             s[env_ids] = 0.0

@@ -48,8 +48,12 @@ OBS_TERMS: dict[str, ObsTerm] = {
     "added_mass": ObsTerm(lambda s: s.dr_added_mass.unsqueeze(1)),
     "com_displacement": ObsTerm(lambda s: s.dr_com_displacement),
     "motor_strength": ObsTerm(lambda s: s.dr_motor_strength),
-    # labels
+    # labels (no actor reads them)
     "base_lin_vel": ObsTerm(lambda s: s.base_lin_vel, "lin_vel", None),
+    "collision_labels": ObsTerm(lambda s: s.collision_labels.float()),  # c_t per link, 0/1
+    "collision_forces": ObsTerm(lambda s: s.link_obstacle_force),  # |F| per link against obstacles [N]
+    # privileged scene information
+    "collision_domain": ObsTerm(lambda s: s.collision_domain.float()),  # h_t, 0/1 per grid point
 }
 
 

@@ -12,6 +12,7 @@ from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint
+from rsl_ext.runners.on_policy_runner import load_checkpoint_file
 
 
 def train(args) -> str:
@@ -24,12 +25,12 @@ def train(args) -> str:
     r = train_cfg.runner
 
     resume_path = None
-    if r.resume:  # resolve before creating anything, so a missing run fails fast
+    if r.resume:  # resolve and read before creating anything, so a missing or corrupt checkpoint fails fast
         resume_path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
+        load_checkpoint_file(resume_path)
 
     env = task_registry.make_env(args.task, env_cfg, device=device)
     log_dir = new_run_dir(logs_root, r.experiment_name, r.run_name)
-    os.makedirs(log_dir, exist_ok=True)
     save_yaml_or_json({"task": args.task, **class_to_dict(env_cfg)}, os.path.join(log_dir, "env_cfg.json"))
     save_yaml_or_json(class_to_dict(train_cfg), os.path.join(log_dir, "train_cfg.json"))
 

@@ -30,12 +30,52 @@ class ContactSensorGroup:
     adr: list[int]
 
 
+OBSTACLE_BODY = "obstacles"
+
+
 @dataclass
 class Scene:
-    """The compiled scene and the bookkeeping the env needs to read it."""
+    """The compiled scene and the bookkeeping the env needs to read it.
+
+    Attributes:
+        model: The compiled model.
+        floor_contacts: One link–floor contact sensor per link.
+        obstacle_contacts: One link–obstacles contact sensor per link (``None`` without obstacle slots).
+        slot_geoms: Geom ids of the obstacle slot boxes (on the mocap body ``obstacles``), in slot order.
+    """
 
     model: mujoco.MjModel
     floor_contacts: ContactSensorGroup
+    obstacle_contacts: ContactSensorGroup | None = None
+    slot_geoms: list[int] | None = None
+
+
+def _add_contact_sensor(spec: mujoco.MjSpec, name: str, link: str, reftype, refname: str) -> None:
+    sensor = spec.add_sensor()
+    sensor.name = name
+    sensor.type = mujoco.mjtSensor.mjSENS_CONTACT
+    sensor.objtype = mujoco.mjtObj.mjOBJ_BODY
+    sensor.objname = link
+    sensor.reftype = reftype
+    sensor.refname = refname
+    sensor.intprm = [_CONTACT_DATA_FOUND_FORCE, _CONTACT_REDUCE_NETFORCE, 1]
+
+
+def _add_obstacle_slots(spec: mujoco.MjSpec, num_slots: int) -> None:
+    """Box geoms on one mocap body. Per-world ``geom_pos``/``geom_size`` (with ``geom_rbound``/``geom_aabb``) then
+    give every world its own obstacle; geoms on the world body would ignore a per-world ``geom_pos``."""
+    body = spec.worldbody.add_body()
+    body.name = OBSTACLE_BODY
+    body.mocap = True
+    for i in range(num_slots):
+        g = body.add_geom()
+        g.name = f"obstacle_slot_{i}"
+        g.type = mujoco.mjtGeom.mjGEOM_BOX
+        g.size = [0.01, 0.01, 0.01]
+        g.pos = [0.0, 0.0, -10.0]  # parked below the floor until the course places it
+        g.contype = 1
+        g.conaffinity = 1
+        g.rgba = [0.55, 0.45, 0.35, 1.0]
 
 
 def build_scene(
@@ -44,8 +84,10 @@ def build_scene(
     timestep: float,
     solver_iterations: int,
     ls_iterations: int,
+    obstacle_slots: int = 0,
 ) -> Scene:
-    """Compile robot + flat floor + one ``link``–``floor`` net-force contact sensor per link.
+    """Compile robot + flat floor + one ``link``–``floor`` net-force contact sensor per link, and, with
+    ``obstacle_slots`` > 0, a mocap body of obstacle slot boxes with one ``link``–``obstacles`` sensor per link.
 
     Args:
         robot_xml: Path of the robot MJCF.
@@ -53,6 +95,7 @@ def build_scene(
         timestep: Physics time step in seconds.
         solver_iterations: Constraint solver iterations.
         ls_iterations: Line-search iterations.
+        obstacle_slots: Number of obstacle box slots (0: flat ground only).
     """
     if not os.path.isfile(robot_xml):
         raise FileNotFoundError(f"robot model not found: {robot_xml}")
@@ -73,15 +116,20 @@ def build_scene(
     floor.conaffinity = 1
 
     for link in link_bodies:
-        sensor = spec.add_sensor()
-        sensor.name = f"floor_contact_{link}"
-        sensor.type = mujoco.mjtSensor.mjSENS_CONTACT
-        sensor.objtype = mujoco.mjtObj.mjOBJ_BODY
-        sensor.objname = link
-        sensor.reftype = mujoco.mjtObj.mjOBJ_GEOM
-        sensor.refname = FLOOR_GEOM
-        sensor.intprm = [_CONTACT_DATA_FOUND_FORCE, _CONTACT_REDUCE_NETFORCE, 1]
+        _add_contact_sensor(spec, f"floor_contact_{link}", link, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
+    if obstacle_slots > 0:
+        _add_obstacle_slots(spec, obstacle_slots)
+        for link in link_bodies:
+            _add_contact_sensor(spec, f"obstacle_contact_{link}", link, mujoco.mjtObj.mjOBJ_BODY, OBSTACLE_BODY)
 
     model = spec.compile()
-    adr = [int(model.sensor_adr[model.sensor(f"floor_contact_{link}").id]) for link in link_bodies]
-    return Scene(model=model, floor_contacts=ContactSensorGroup(links=list(link_bodies), adr=adr))
+
+    def group(prefix: str) -> ContactSensorGroup:
+        adr = [int(model.sensor_adr[model.sensor(f"{prefix}_{link}").id]) for link in link_bodies]
+        return ContactSensorGroup(links=list(link_bodies), adr=adr)
+
+    scene = Scene(model=model, floor_contacts=group("floor_contact"))
+    if obstacle_slots > 0:
+        scene.obstacle_contacts = group("obstacle_contact")
+        scene.slot_geoms = [model.geom(f"obstacle_slot_{i}").id for i in range(obstacle_slots)]
+    return scene

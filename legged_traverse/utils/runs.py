@@ -15,10 +15,19 @@ class RunNotFoundError(FileNotFoundError):
 
 
 def new_run_dir(logs_root: str, experiment: str, run_name: str = "") -> str:
-    """A fresh run directory name (ISO time first, so names sort by time across months and years)."""
+    """Create and return a fresh run directory (ISO time first, so names sort by time across months and years).
+
+    Two runs started in the same second get distinct folders (``…_2``, ``…_3``)."""
     stamp = datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     name = f"{stamp}_{run_name}" if run_name else stamp
-    return os.path.join(logs_root, experiment, name)
+    path, k = os.path.join(logs_root, experiment, name), 1
+    while True:
+        try:
+            os.makedirs(path)
+            return path
+        except FileExistsError:
+            k += 1
+            path = os.path.join(logs_root, experiment, f"{name}_{k}")
 
 
 def list_runs(experiment_dir: str) -> list[str]:
@@ -46,9 +55,10 @@ def resolve_checkpoint(logs_root: str, experiment: str, load_run: str | int = -1
     """
     experiment_dir = os.path.join(logs_root, experiment)
     if str(load_run) in ("-1", ""):
-        runs = list_runs(experiment_dir)
+        # the latest run that has a checkpoint (a run that failed before its first save is skipped)
+        runs = [r for r in list_runs(experiment_dir) if checkpoints(os.path.join(experiment_dir, r))]
         if not runs:
-            raise RunNotFoundError(f"no runs in {experiment_dir}: train first or pass --load_run")
+            raise RunNotFoundError(f"no runs with checkpoints in {experiment_dir}: train first or pass --load_run")
         run_dir = os.path.join(experiment_dir, runs[-1])
     elif os.path.isdir(str(load_run)):
         run_dir = str(load_run)

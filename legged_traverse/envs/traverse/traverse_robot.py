@@ -1,0 +1,112 @@
+"""A legged robot walking into obstacles it cannot see: per-env obstacles, collision labels, collision domain."""
+
+from __future__ import annotations
+
+import torch
+
+from legged_traverse.envs import collision
+from legged_traverse.envs.legged_robot import LeggedRobot
+from legged_traverse.sim.scene import Scene, build_scene
+from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
+from legged_traverse.utils.math import yaw_from_quat
+
+# Slot geometry per world: position and size, and the bounding data the broadphase reads.
+SLOT_FIELDS = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
+
+
+class LeggedTraverse(LeggedRobot):
+    """:class:`LeggedRobot` plus an obstacle course (``cfg.obstacles``) and the collision observations.
+
+    Extra state: ``course`` (types, levels, boxes), ``link_obstacle_force`` (n, links) [N],
+    ``collision_labels`` c_t (n, links) bool, ``collision_domain`` h_t (n, points) bool,
+    ``commanded_distance`` and ``start_pos`` for the curriculum.
+    """
+
+    def batched_fields(self) -> tuple[str, ...]:
+        return super().batched_fields() + SLOT_FIELDS
+
+    def _validate_cfg(self) -> None:
+        super()._validate_cfg()
+        make_obstacles(self.cfg.obstacles)  # unknown names / bad proportions / reversed ranges fail at start-up
+        cd = self.cfg.collision_domain
+        collision.grid_offsets(tuple(cd.size), float(cd.resolution))
+
+    def _build_scene(self) -> Scene:
+        obstacles, _ = make_obstacles(self.cfg.obstacles)
+        self._num_slots = max(o.num_boxes for o in obstacles)
+        c = self.cfg
+        scene = build_scene(
+            c.asset.file, list(c.asset.link_bodies), c.sim.dt, int(c.sim.solver_iterations),
+            int(c.sim.ls_iterations), obstacle_slots=self._num_slots,
+        )
+        self._configure_model(scene.model)
+        return scene
+
+    def _init_buffers(self) -> None:
+        super()._init_buffers()
+        dev = self.device
+        self.course = ObstacleCourse(self.cfg.obstacles, self.num_envs, dev)
+        cd = self.cfg.collision_domain
+        self.domain_offsets = collision.grid_offsets(tuple(cd.size), float(cd.resolution), dev)
+        adr = torch.tensor(self.scene.obstacle_contacts.adr, device=dev, dtype=torch.long)
+        self.obstacle_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)
+        self.is_foot = torch.zeros(len(self.link_names), dtype=torch.bool, device=dev)
+        self.is_foot[self.feet_idx] = True
+        self.slot_geoms = torch.tensor(self.scene.slot_geoms, device=dev, dtype=torch.long)
+        self.commanded_distance = torch.zeros(self.num_envs, device=dev)
+        self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
+        self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
+
+    # ------------------------------------------------------------------ state
+    def _read_physics_state(self) -> None:
+        super()._read_physics_state()
+        force = self.sim.sensordata[:, self.obstacle_force_idx]  # (n, links, 3), world frame
+        self.link_obstacle_force = torch.norm(force, dim=-1)
+        self.collision_labels = collision.link_collisions(
+            force, float(self.cfg.asset.collision_force_threshold), self.is_foot,
+            bool(self.cfg.asset.feet_support_is_ground),
+        )
+        self.collision_domain = collision.occupancy(
+            self.base_pos, yaw_from_quat(self.base_quat), self.domain_offsets, self.course.centers, self.course.halves
+        )
+
+    def _update_state(self) -> None:
+        super()._update_state()
+        self.commanded_distance += torch.norm(self.commands[:, :2], dim=1) * self.policy_dt
+
+    def _step_log(self) -> dict[str, torch.Tensor]:
+        log = super()._step_log()
+        log["/collision/links_in_collision"] = self.collision_labels.float().sum(dim=1).mean()
+        for name, level in self.course.mean_level_per_type().items():
+            log[f"/curriculum/level_{name}"] = level
+        return log
+
+    # ------------------------------------------------------------------ resets
+    def reset_idx(self, env_ids: torch.Tensor) -> None:
+        if len(env_ids) == 0:
+            return
+        travelled = (self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]).clamp(min=0.0)
+        self.course.update_levels(env_ids, travelled, self.commanded_distance[env_ids])
+        super().reset_idx(env_ids)
+        self.course.rebuild(env_ids)
+        self._write_slot_geometry(env_ids)
+        self.commanded_distance[env_ids] = 0.0
+        self.start_pos[env_ids] = self.sim.qpos[env_ids, 0:3]
+
+    def _write_slot_geometry(self, env_ids: torch.Tensor) -> None:
+        """Copy the course boxes of ``env_ids`` into their worlds' slot geoms, bounding data included."""
+        rows, cols = env_ids.unsqueeze(1), self.slot_geoms.unsqueeze(0)
+        centers, halves = self.course.centers[env_ids], self.course.halves[env_ids]
+        self.sim.model_view("geom_pos")[rows, cols] = centers
+        self.sim.model_view("geom_size")[rows, cols] = halves
+        self.sim.model_view("geom_rbound")[rows, cols] = torch.norm(halves, dim=-1)
+        aabb = self.sim.model_view("geom_aabb")  # (n, ngeom, 2, 3): local-frame centre and half size
+        aabb[rows, cols, 0] = 0.0
+        aabb[rows, cols, 1] = halves
+
+    def _log_episodes(self, env_ids: torch.Tensor) -> None:
+        super()._log_episodes(env_ids)
+        travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
+        self.extras["episode"]["travel_ratio"] = (
+            travelled.sum() / self.commanded_distance[env_ids].sum().clamp(min=1e-6)
+        )

@@ -1,0 +1,128 @@
+"""Per-env obstacle course state: obstacle type, curriculum level, side, and the resulting slot geometry.
+
+Every env is its own MuJoCo-Warp world, so each gets one obstacle of its own type and difficulty in a fixed number
+of box slots; the geometry is recomputed for reset envs only and written into the batched slot fields.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle, level_values
+
+PARKED_CENTER = (0.0, 0.0, -10.0)  # unused slots: below the floor, out of every robot's reach
+PARKED_HALF = (0.01, 0.01, 0.01)
+
+
+def make_obstacles(cfg_obstacles) -> tuple[list[Obstacle], torch.Tensor]:
+    """Obstacle instances with non-zero proportion, and their normalised proportions.
+
+    Raises:
+        KeyError: for an unknown obstacle name.
+        ValueError: for negative proportions or proportions that do not sum to a positive value.
+    """
+    props = dict(cfg_obstacles.proportions)
+    unknown = sorted(set(props) - set(OBSTACLE_TYPES))
+    if unknown:
+        raise KeyError(f"unknown obstacle type(s) {unknown}; known types: {sorted(OBSTACLE_TYPES)}")
+    negative = {k: v for k, v in props.items() if float(v) < 0.0}
+    if negative:
+        raise ValueError(f"obstacles.proportions must be non-negative, got {negative}")
+    total = sum(float(v) for v in props.values())
+    if total <= 0.0:
+        raise ValueError(f"obstacles.proportions must sum to a positive value, got {props}")
+    overrides = dict(getattr(cfg_obstacles, "overrides", {}) or {})
+    unknown_over = sorted(set(overrides) - set(props))
+    if unknown_over:
+        raise KeyError(f"obstacles.overrides names obstacle types not in proportions: {unknown_over}")
+    names = [k for k, v in props.items() if float(v) > 0.0]
+    obstacles = [OBSTACLE_TYPES[n](overrides.get(n)) for n in names]
+    weights = torch.tensor([float(props[n]) for n in names]) / total
+    return obstacles, weights
+
+
+class ObstacleCourse:
+    """Obstacle type, level and geometry of every env.
+
+    Args:
+        cfg_obstacles: The task's ``obstacles`` config group.
+        num_envs: Number of envs.
+        device: Torch device.
+    """
+
+    def __init__(self, cfg_obstacles, num_envs: int, device) -> None:
+        c = cfg_obstacles
+        self.cfg = c
+        self.device = device
+        self.num_envs = num_envs
+        self.obstacles, weights = make_obstacles(c)
+        self.names = [o.name for o in self.obstacles]
+        self.num_levels = int(c.num_levels)
+        if not 0 <= int(c.max_init_level) < self.num_levels:
+            raise ValueError(f"obstacles.max_init_level must be in [0, {self.num_levels - 1}], got {c.max_init_level}")
+        self.num_slots = max(o.num_boxes for o in self.obstacles)
+        ranges = [o.test_range if c.use_test_ranges else o.train_range for o in self.obstacles]
+        self.values = torch.stack([level_values(r, self.num_levels, device) for r in ranges])  # (types, levels)
+
+        # Deterministic split of envs by proportion (like legged_gym's terrain columns): env i -> a type.
+        edges = torch.cumsum(weights, 0).to(device)
+        frac = (torch.arange(num_envs, device=device, dtype=torch.float) + 0.5) / num_envs
+        self.type_idx = torch.searchsorted(edges, frac).clamp(max=len(self.obstacles) - 1)
+        self.level = torch.randint(0, int(c.max_init_level) + 1, (num_envs,), device=device)
+        self.side = torch.ones(num_envs, device=device)
+        self.centers = torch.empty(num_envs, self.num_slots, 3, device=device)
+        self.halves = torch.empty(num_envs, self.num_slots, 3, device=device)
+        self.rebuild(torch.arange(num_envs, device=device))
+
+    def difficulty(self, env_ids: torch.Tensor | None = None) -> torch.Tensor:
+        """Difficulty value of each env's obstacle (type-specific units). Shape: (n,)."""
+        t, lv = (self.type_idx, self.level) if env_ids is None else (self.type_idx[env_ids], self.level[env_ids])
+        return self.values[t, lv]
+
+    def rebuild(self, env_ids: torch.Tensor) -> None:
+        """Recompute the slot geometry of ``env_ids`` (new side draw for one-sided obstacles)."""
+        if len(env_ids) == 0:
+            return
+        self.side[env_ids] = torch.where(torch.rand(len(env_ids), device=self.device) < 0.5, -1.0, 1.0)
+        centers = torch.tensor(PARKED_CENTER, device=self.device).repeat(len(env_ids), self.num_slots, 1)
+        halves = torch.tensor(PARKED_HALF, device=self.device).repeat(len(env_ids), self.num_slots, 1)
+        value = self.difficulty(env_ids)
+        for k, obstacle in enumerate(self.obstacles):
+            mine = self.type_idx[env_ids] == k
+            if not bool(mine.any()):
+                continue
+            c, h = obstacle.boxes(value[mine], self.side[env_ids][mine], float(self.cfg.start_x))
+            if c.shape[1:] != (obstacle.num_boxes, 3) or h.shape != c.shape:
+                raise ValueError(
+                    f"obstacle {obstacle.name!r}: boxes() returned {tuple(c.shape)}/{tuple(h.shape)}, expected "
+                    f"(n, {obstacle.num_boxes}, 3)"
+                )
+            centers[mine, : obstacle.num_boxes] = c
+            halves[mine, : obstacle.num_boxes] = h
+        self.centers[env_ids] = centers
+        self.halves[env_ids] = halves
+
+    def update_levels(self, env_ids: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
+        """The paper's velocity-travel curriculum for finished episodes.
+
+        An env that travelled more than ``travel_fraction_up`` of its commanded distance moves one level harder,
+        otherwise one level easier; envs commanded to stand keep their level. Past the hardest level an env is
+        sent to a random level (legged_gym), so the hardest obstacles never absorb every env.
+        """
+        if len(env_ids) == 0 or not self.cfg.curriculum:
+            return
+        moving = commanded > 1e-3
+        up = travelled > float(self.cfg.travel_fraction_up) * commanded
+        step = torch.where(up, 1, -1) * moving
+        new = self.level[env_ids] + step
+        overflow = new >= self.num_levels
+        new = torch.where(overflow, torch.randint_like(new, 0, self.num_levels), new.clamp(min=0))
+        self.level[env_ids] = new
+
+    def mean_level_per_type(self) -> dict[str, torch.Tensor]:
+        """Mean curriculum level of each type (for logging)."""
+        out = {}
+        for k, name in enumerate(self.names):
+            mine = self.type_idx == k
+            out[name] = self.level[mine].float().mean() if bool(mine.any()) else torch.tensor(0.0)
+        return out

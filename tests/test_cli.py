@@ -1,0 +1,250 @@
+"""End-to-end tests of train.py / play.py (subprocesses on CPU Warp) and of the user-facing errors.
+
+One 2-iteration training run (module-scoped fixture) is shared by the train, play/export and resume checks.
+Each subprocess costs ~5-10 s on CPU once Warp's kernels are cached.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import pytest
+import torch
+
+import legged_traverse.envs  # noqa: F401  (registers the tasks)
+from legged_traverse.registry import task_registry
+from legged_traverse.utils.runner_factory import make_runner
+from legged_traverse.utils.runs import checkpoints, list_runs
+from rsl_ext.runners.on_policy_runner import CheckpointError
+
+REPO = Path(__file__).resolve().parents[1]
+TASK = "go2_flat"
+RUN_DIR_RE = re.compile(r"^\d{4}-\d{2}-\d{2}_\d{2}-\d{2}-\d{2}_ci$")
+# Printed to stderr by Warp's native library on machines without a CUDA driver; not part of the CLI's output.
+ENV_STDERR_NOISE = ("Warp CUDA warning:",)
+
+
+def _popen(script: str, *args: str, logs_root: Path) -> subprocess.Popen:
+    env = dict(os.environ)
+    env.pop("LEGGED_TRAVERSE_TRACEBACK", None)
+    return subprocess.Popen(
+        [sys.executable, script, *args, "--device", "cpu", "--logs_root", str(logs_root)],
+        cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+
+
+def _wait(p: subprocess.Popen) -> subprocess.CompletedProcess:
+    try:
+        out, err = p.communicate(timeout=600)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, err = p.communicate()
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err)
+
+
+def cli(script: str, *args: str, logs_root: Path) -> subprocess.CompletedProcess:
+    return _wait(_popen(script, *args, logs_root=logs_root))
+
+
+def ok(p: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+    assert p.returncode == 0, f"exit {p.returncode}\nstdout:\n{p.stdout[-3000:]}\nstderr:\n{p.stderr[-3000:]}"
+    return p
+
+
+def one_line_error(p: subprocess.CompletedProcess) -> str:
+    """Asserts a failed run that printed exactly one ``error: ...`` line to stderr and no traceback."""
+    assert p.returncode != 0, f"expected failure\nstdout:\n{p.stdout[-2000:]}"
+    assert "Traceback" not in p.stderr, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith(ENV_STDERR_NOISE)]
+    assert len(lines) == 1, p.stderr
+    assert lines[0].startswith("error: "), p.stderr
+    return lines[0]
+
+
+# ============================================================================ train -> play -> resume
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    logs = tmp_path_factory.mktemp("logs")
+    p = ok(cli("train.py", "--task", TASK, "--num_envs", "4", "--max_iterations", "2", "--run_name", "ci",
+               logs_root=logs))
+    runs = list_runs(str(logs / TASK))
+    assert len(runs) == 1, runs
+    return types.SimpleNamespace(logs=logs, run_dir=logs / TASK / runs[0], proc=p)
+
+
+@pytest.fixture(scope="module")
+def played(trained):
+    # An older run with an unreadable checkpoint: play must pick the latest run, never this one.
+    decoy = trained.logs / TASK / "2000-01-01_00-00-00_old"
+    decoy.mkdir()
+    (decoy / "model_9.pt").write_bytes(b"not a checkpoint")
+    p = ok(cli("play.py", "--task", TASK, "--num_envs", "2", "--steps", "5", logs_root=trained.logs))
+    json_lines = [ln for ln in p.stdout.splitlines() if ln.startswith("{")]
+    assert len(json_lines) == 1, p.stdout
+    return types.SimpleNamespace(proc=p, summary=json.loads(json_lines[0]))
+
+
+@pytest.fixture(scope="module")
+def resumed(trained, played):  # after play, so play's "latest run" is the trained one
+    before = set(list_runs(str(trained.logs / TASK)))
+    p = ok(cli("train.py", "--task", TASK, "--num_envs", "4", "--max_iterations", "1", "--run_name", "ci",
+               "--resume", logs_root=trained.logs))
+    new = sorted(set(list_runs(str(trained.logs / TASK))) - before)
+    assert len(new) == 1, new
+    return types.SimpleNamespace(proc=p, run_dir=trained.logs / TASK / new[0])
+
+
+def test_train_writes_run_dir(trained):
+    run = trained.run_dir
+    assert run.parent == trained.logs / TASK
+    assert RUN_DIR_RE.match(run.name), run.name
+    for f in ("model_0.pt", "model_1.pt", "env_cfg.json", "train_cfg.json"):
+        assert (run / f).is_file(), f
+    assert checkpoints(str(run)) == [0, 1]
+    assert list(run.glob("events.out.tfevents.*")), os.listdir(run)
+
+    env_cfg = json.loads((run / "env_cfg.json").read_text())
+    assert env_cfg["task"] == TASK and env_cfg["env"]["num_envs"] == 4
+    train_cfg = json.loads((run / "train_cfg.json").read_text())
+    assert train_cfg["runner"]["max_iterations"] == 2 and train_cfg["runner"]["run_name"] == "ci"
+
+    ckpt = torch.load(run / "model_1.pt", weights_only=False, map_location="cpu")
+    assert ckpt["iter"] == 1 and "actor_state_dict" in ckpt and "optimizer_state_dict" in ckpt
+    assert not list(run.glob(".*.tmp")), "atomic save left a temporary file"
+
+
+def test_play_uses_latest_run_and_exports(trained, played):
+    s = played.summary
+    assert Path(s["checkpoint"]) == trained.run_dir / "model_1.pt"
+    assert math.isfinite(s["lin_vel_error"]) and s["lin_vel_error"] >= 0.0
+    assert math.isfinite(s["mean_reward_per_step"])
+    assert s["nonfinite_resets"] == 0
+
+    exported = trained.logs / TASK / "exported"
+    assert (exported / "policy.pt").is_file()
+    assert (exported / "policy.onnx").is_file() and (exported / "policy.onnx").stat().st_size > 0
+    assert "exported" not in list_runs(str(trained.logs / TASK))
+
+    policy = torch.jit.load(str(exported / "policy.pt"), map_location="cpu")
+    torch.manual_seed(0)
+    x = torch.randn(1, 45)
+    with torch.no_grad():
+        y = policy(x)
+        y2 = policy(x)
+        y_other = policy(x + 1.0)
+    assert y.shape == (1, 12)
+    assert torch.isfinite(y).all()
+    assert torch.equal(y, y2)  # deterministic (mean action, no sampling)
+    assert not torch.equal(y, y_other)
+
+
+def test_resume_starts_from_loaded_iteration(trained, resumed):
+    out = resumed.proc.stdout
+    assert f"resuming from {trained.run_dir / 'model_1.pt'}" in out, out[-2000:]
+    assert resumed.run_dir != trained.run_dir
+    its = checkpoints(str(resumed.run_dir))
+    assert its and its[0] >= 1, its  # a fresh run would have written model_0.pt
+    ckpt = torch.load(resumed.run_dir / f"model_{its[-1]}.pt", weights_only=False, map_location="cpu")
+    assert ckpt["iter"] >= 1
+    assert checkpoints(str(trained.run_dir)) == [0, 1]  # the resumed-from run is left alone
+
+
+def test_latest_run_skips_runs_without_checkpoints(tmp_path):
+    from legged_traverse.utils.runs import resolve_checkpoint
+
+    good = tmp_path / TASK / "2024-01-01_00-00-00_ci"
+    good.mkdir(parents=True)
+    (good / "model_3.pt").write_bytes(b"x")
+    failed = tmp_path / TASK / "2024-01-02_00-00-00_ci"
+    failed.mkdir()
+    (failed / "env_cfg.json").write_text("{}")
+    assert resolve_checkpoint(str(tmp_path), TASK) == str(good / "model_3.pt")
+
+
+# ============================================================================ user errors (one line, no traceback)
+FAKE_RUN = "2024-01-01_00-00-00_ci"
+ERROR_CASES = {  # id: (script, args, text the error line must contain)
+    "train-unknown-task": ("train.py", ["--task", "nope"], "unknown task 'nope'"),
+    "play-unknown-task": ("play.py", ["--task", "nope"], "unknown task 'nope'"),
+    "num-envs-0": ("train.py", ["--num_envs", "0"], "--num_envs"),
+    "resume-missing-run": ("train.py", ["--resume", "--load_run", "nope"], "run 'nope' not found"),
+    "missing-run": ("play.py", ["--load_run", "nope"], "run 'nope' not found"),
+    "missing-checkpoint": ("play.py", ["--load_run", FAKE_RUN, "--checkpoint", "7"], "model_7.pt"),
+    "corrupt-checkpoint": ("play.py", ["--load_run", FAKE_RUN, "--checkpoint", "5", "--num_envs", "2",
+                                       "--steps", "2"], "corrupt"),
+}
+
+
+@pytest.fixture(scope="module")
+def error_runs(tmp_path_factory):
+    """Runs every error case at once (they are independent; most time is interpreter start-up) against a logs
+    root with one run holding a garbage model_5.pt, which is enough for run/checkpoint resolution."""
+    logs = tmp_path_factory.mktemp("fake_logs")
+    run = logs / TASK / FAKE_RUN
+    run.mkdir(parents=True)
+    (run / "model_5.pt").write_bytes(bytes(range(256)) * 4)
+    width = max(1, min(4, os.cpu_count() or 1))  # more processes than cores only slows every one down
+    pending, running, results = list(ERROR_CASES), {}, {}
+    while pending or running:
+        while pending and len(running) < width:
+            k = pending.pop(0)
+            script, args, _ = ERROR_CASES[k]
+            running[k] = _popen(script, *args, logs_root=logs)
+        k = next(iter(running))
+        results[k] = _wait(running.pop(k))
+    return types.SimpleNamespace(logs=logs, results=results)
+
+
+@pytest.mark.parametrize("case", list(ERROR_CASES))
+def test_user_error_is_one_line(error_runs, case):
+    line = one_line_error(error_runs.results[case])
+    assert ERROR_CASES[case][2] in line, line
+
+
+def test_failed_commands_leave_no_run_dir(error_runs):
+    assert list_runs(str(error_runs.logs / TASK)) == [FAKE_RUN]
+    assert not (error_runs.logs / TASK / "exported").exists()
+
+
+# ============================================================================ in-process config/checkpoint errors
+def _small_env():
+    env_cfg, _ = task_registry.make_cfgs(TASK)
+    env_cfg.env.num_envs = 2
+    return task_registry.make_env(TASK, env_cfg, device="cpu", verbose=False)
+
+
+def test_unknown_reward_name_is_keyerror():
+    env_cfg, _ = task_registry.make_cfgs(TASK)
+    env_cfg.rewards.scales.bogus = 1.0
+    env_cfg.env.num_envs = 2
+    with pytest.raises(KeyError, match="bogus"):
+        task_registry.make_env(TASK, env_cfg, device="cpu", verbose=False)
+    # the edit stayed on this instance: a fresh config of the task does not know "bogus"
+    assert not hasattr(task_registry.make_cfgs(TASK)[0].rewards.scales, "bogus")
+
+
+@pytest.mark.parametrize("part", ["actor", "critic"])
+def test_mismatched_checkpoint_names_network(tmp_path, part):
+    torch.manual_seed(0)
+    env = _small_env()
+    _, other_cfg = task_registry.make_cfgs(TASK)
+    getattr(other_cfg, part).hidden_dims = [32, 16]
+    path = str(tmp_path / "model_0.pt")
+    other = make_runner(env, other_cfg, log_dir=None, device="cpu")
+    other.save(path)
+    other.load(path)  # control: loads into the config it was made with
+
+    _, default_cfg = task_registry.make_cfgs(TASK)
+    runner = make_runner(env, default_cfg, log_dir=None, device="cpu")
+    with pytest.raises(CheckpointError) as e:
+        runner.load(path)
+    msg = str(e.value)
+    assert f"the {part} network does not match" in msg, msg
+    assert "shape mismatch" in msg and path in msg, msg

@@ -1,0 +1,111 @@
+"""Obstacle types (Table I ranges, geometry), the course curriculum, and start-up errors for bad obstacle configs."""
+
+from __future__ import annotations
+
+import types
+
+import pytest
+import torch
+
+import legged_traverse.envs  # noqa: F401
+from legged_traverse.registry import task_registry
+from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
+from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Barrier, Crack, Highland, Tunnel, level_values
+
+
+def course_cfg(**kw):
+    base = dict(proportions={"highland": 1.0, "barrier": 1.0, "tunnel": 1.0, "crack": 1.0}, overrides={},
+                num_levels=10, max_init_level=0, use_test_ranges=False, start_x=1.0, curriculum=True,
+                travel_fraction_up=0.5)
+    base.update(kw)
+    return types.SimpleNamespace(**base)
+
+
+def test_table_one_ranges():
+    assert (Highland.train_range, Highland.test_range) == ([0.05, 0.55], [0.25, 0.55])
+    assert (Barrier.train_range, Barrier.test_range) == ([0.31, 0.00], [0.16, 0.00])
+    assert (Tunnel.train_range, Tunnel.test_range) == ([0.40, 0.25], [0.38, 0.25])
+    assert (Crack.train_range, Crack.test_range) == ([0.38, 0.28], [0.32, 0.28])
+    v = level_values(Tunnel.train_range, 4)
+    torch.testing.assert_close(v, torch.tensor([0.40, 0.35, 0.30, 0.25]))
+
+
+def _one(obstacle, value, side=1.0, start_x=1.0):
+    c, h = obstacle.boxes(torch.tensor([value]), torch.tensor([side]), start_x)
+    return c[0], h[0]
+
+
+def test_geometry_measures_what_the_docs_say():
+    c, h = _one(Highland(), 0.3)
+    assert float(c[0, 2] + h[0, 2]) == pytest.approx(0.3)  # platform top at the step height
+    assert float(c[0, 0] - h[0, 0]) == pytest.approx(1.0)  # front edge at start_x
+    c, h = _one(Tunnel(), 0.27)
+    assert float(c[0, 2] - h[0, 2]) == pytest.approx(0.27)  # ceiling underside at the clearance
+    c, h = _one(Crack(), 0.30)
+    inner = sorted([float(c[0, 1] - h[0, 1]), float(c[1, 1] + h[1, 1])])
+    assert inner == pytest.approx([-0.15, 0.15])  # free width between the walls
+    for side in (1.0, -1.0):
+        c, h = _one(Barrier(), 0.10, side=side)
+        face = float(c[0, 1] - side * h[0, 1])
+        assert face == pytest.approx(side * 0.10)  # inner face at the gap from the centre line, on that side
+
+
+def test_course_assigns_types_by_proportion_and_parks_unused_slots():
+    course = ObstacleCourse(course_cfg(proportions={"highland": 3.0, "crack": 1.0}), 8, "cpu")
+    assert course.num_slots == 2
+    assert course.type_idx.tolist() == [0] * 6 + [1] * 2
+    highland_envs = course.type_idx == 0
+    assert (course.centers[highland_envs, 1, 2] < -5).all()  # the second slot is parked below the floor
+    assert (course.level == 0).all()
+    torch.testing.assert_close(course.difficulty(), torch.tensor([0.05] * 6 + [0.38] * 2))
+
+
+def test_test_ranges_are_used_for_evaluation():
+    course = ObstacleCourse(course_cfg(proportions={"tunnel": 1.0}, use_test_ranges=True), 2, "cpu")
+    assert float(course.difficulty()[0]) == pytest.approx(0.38)
+
+
+def test_velocity_travel_curriculum():
+    course = ObstacleCourse(course_cfg(proportions={"tunnel": 1.0}, max_init_level=0), 4, "cpu")
+    course.level[:] = torch.tensor([2, 2, 0, 5])
+    ids = torch.arange(4)
+    travelled = torch.tensor([3.0, 1.0, 1.0, 0.0])
+    commanded = torch.tensor([4.0, 4.0, 4.0, 0.0])  # env 3 was told to stand: unchanged
+    course.update_levels(ids, travelled, commanded)
+    assert course.level.tolist() == [3, 1, 0, 5]
+    course.level[0] = 9
+    course.update_levels(ids[:1], torch.tensor([4.0]), torch.tensor([4.0]))
+    assert 0 <= int(course.level[0]) < 10  # past the hardest level: a random level
+
+
+@pytest.mark.parametrize(
+    "kw, error, match",
+    [
+        (dict(proportions={"lava": 1.0}), KeyError, "unknown obstacle type"),
+        (dict(proportions={"tunnel": 0.0, "crack": 0.0}), ValueError, "sum to a positive"),
+        (dict(proportions={"tunnel": -1.0, "crack": 2.0}), ValueError, "non-negative"),
+        (dict(overrides={"tunnel": {"train_range": [0.25, 0.40]}}), ValueError, "reversed"),
+        (dict(overrides={"highland": {"train_range": [0.55, 0.05]}}), ValueError, "reversed"),
+        (dict(overrides={"crack": {"test_range": [-0.1, -0.2]}}), ValueError, "negative"),
+        (dict(overrides={"crack": {"colour": "red"}}), KeyError, "no setting"),
+    ],
+)
+def test_bad_obstacle_configs_fail_at_start_up(kw, error, match):
+    with pytest.raises(error, match=match):
+        make_obstacles(course_cfg(**kw))
+
+
+def test_bad_configs_fail_when_the_task_starts():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 1
+    cfg.collision_domain.resolution = 0.07
+    with pytest.raises(ValueError, match="does not divide"):
+        task_registry.make_env("go2_traverse", cfg, verbose=False)
+    cfg.collision_domain.resolution = 0.05
+    cfg.obstacles.proportions = {"lava": 1.0}
+    with pytest.raises(KeyError, match="lava"):
+        task_registry.make_env("go2_traverse", cfg, verbose=False)
+
+
+def test_builtin_types_are_registered():
+    assert {"highland", "barrier", "tunnel", "crack"} <= set(OBSTACLE_TYPES)

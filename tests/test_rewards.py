@@ -1,0 +1,306 @@
+"""Known-answer tests for every reward term in legged_traverse.envs.rewards, on fabricated env state."""
+
+from __future__ import annotations
+
+import math
+import types
+
+import pytest
+import torch
+
+from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg
+from legged_traverse.envs.rewards import REWARDS, format_reward_table, resolve_reward_terms
+from legged_traverse.utils.config import class_to_dict, instantiate
+from legged_traverse.utils.math import projected_gravity
+
+N, A, FEET, PEN = 4, 12, 4, 8  # envs, joints, feet, penalised links (go2: 4 thighs + 4 calves)
+DT = 0.02  # policy dt of go2_flat (0.005 * 4)
+
+
+def make_state(n: int = N, **overrides) -> types.SimpleNamespace:
+    """A still, upright robot at the default pose with zero commands; ``overrides`` replace any field."""
+    cfg = instantiate(Go2FlatCfg)
+    s = types.SimpleNamespace(
+        cfg=cfg,
+        policy_dt=DT,
+        commands=torch.zeros(n, 4),
+        base_pos=torch.tensor([[0.0, 0.0, cfg.rewards.base_height_target]]).repeat(n, 1),
+        base_lin_vel=torch.zeros(n, 3),
+        base_ang_vel=torch.zeros(n, 3),
+        projected_gravity=torch.tensor([[0.0, 0.0, -1.0]]).repeat(n, 1),
+        default_dof_pos=torch.linspace(-0.5, 0.5, A).unsqueeze(0),
+        dof_pos=torch.linspace(-0.5, 0.5, A).unsqueeze(0).repeat(n, 1),
+        dof_vel=torch.zeros(n, A),
+        last_dof_vel=torch.zeros(n, A),
+        dof_pos_soft_limits=torch.tensor([[-1.0, 1.0]]).repeat(A, 1),
+        torques=torch.zeros(n, A),
+        actions=torch.zeros(n, A),
+        last_actions=torch.zeros(n, A),
+        penalized_contact_force=torch.zeros(n, PEN),
+        feet_air_time_at_touchdown=torch.zeros(n, FEET),
+        feet_first_contact=torch.zeros(n, FEET),
+        reset_buf=torch.zeros(n, dtype=torch.bool),
+        time_out_buf=torch.zeros(n, dtype=torch.bool),
+    )
+    for k, v in overrides.items():
+        setattr(s, k, v)
+    return s
+
+
+def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
+    g = torch.Generator().manual_seed(seed)
+    r = lambda *shape: torch.randn(*shape, generator=g)  # noqa: E731
+    return make_state(
+        n,
+        commands=r(n, 4),
+        base_pos=r(n, 3),
+        base_lin_vel=r(n, 3),
+        base_ang_vel=r(n, 3),
+        projected_gravity=torch.nn.functional.normalize(r(n, 3), dim=1),
+        dof_pos=r(n, A),
+        dof_vel=r(n, A),
+        last_dof_vel=r(n, A),
+        torques=r(n, A),
+        actions=r(n, A),
+        last_actions=r(n, A),
+        penalized_contact_force=r(n, PEN).abs() * 3,
+        feet_air_time_at_touchdown=r(n, FEET).abs(),
+        feet_first_contact=(r(n, FEET) > 0).float(),
+        reset_buf=r(n) > 0,
+        time_out_buf=r(n) > 0,
+    )
+
+
+def close(actual: torch.Tensor, expected) -> None:
+    expected = torch.as_tensor(expected, dtype=actual.dtype)
+    assert actual.shape == expected.shape, (actual.shape, expected.shape)
+    torch.testing.assert_close(actual, expected, rtol=1e-5, atol=1e-6)
+
+
+# ============================================================================ task terms
+def test_tracking_lin_vel():
+    sigma = make_state().cfg.rewards.tracking_sigma
+    s = make_state(
+        commands=torch.tensor([[0.5, 0.2, 0.0, 0.0], [1.0, 0.5, 0.0, 0.0], [0.0, 0.0, 0.8, 0.0], [0.0, 0.0, 0.0, 0.0]]),
+        # env 0: exact tracking but large v_z (ignored); env 1: error (0.5, 0.5); env 2: yaw command ignored;
+        base_lin_vel=torch.tensor([[0.5, 0.2, 0.9], [0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.3, -0.4, 0.0]]),
+    )
+    r = REWARDS["tracking_lin_vel"](s)
+    close(r, [1.0, math.exp(-0.5 / sigma), 1.0, math.exp(-0.25 / sigma)])
+
+
+def test_tracking_ang_vel():
+    sigma = make_state().cfg.rewards.tracking_sigma
+    s = make_state(
+        commands=torch.tensor([[0.0, 0.0, 0.5, 0.0], [0.0, 0.0, 0.5, 0.0], [1.0, 0.0, -1.0, 0.0], [0.0] * 4]),
+        base_ang_vel=torch.tensor([[3.0, -2.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.0, 0.0]]),
+    )
+    close(REWARDS["tracking_ang_vel"](s), [1.0, math.exp(-0.25 / sigma), math.exp(-2.25 / sigma), 1.0])
+
+
+def test_feet_air_time():
+    cfg = make_state().cfg
+    target, thr = cfg.rewards.feet_air_time_target, cfg.commands.small_command_threshold
+    assert target == 0.5 and thr == 0.1
+    air = torch.tensor([[0.8, 0.1, 0.3, 0.9]]).repeat(N, 1)
+    first = torch.tensor([[1.0, 0.0, 1.0, 0.0]]).repeat(N, 1)  # feet 0 and 2 touch down this step
+    s = make_state(
+        feet_air_time_at_touchdown=air,
+        feet_first_contact=first,
+        commands=torch.tensor([
+            [0.5, 0.0, 0.0, 0.0],  # walking
+            [0.05, 0.05, 0.0, 0.0],  # |v| = 0.0707 < threshold: standing
+            [0.0, 0.0, 1.0, 0.0],  # turning on the spot: planar command zero
+            [0.0, -0.3, 0.0, 0.0],  # walking sideways
+        ]),
+    )
+    expected_moving = (0.8 - target) + (0.3 - target)  # only touch-down feet count
+    close(REWARDS["feet_air_time"](s), [expected_moving, 0.0, 0.0, expected_moving])
+    # no foot touching down: no reward even when walking
+    s.feet_first_contact = torch.zeros(N, FEET)
+    close(REWARDS["feet_air_time"](s), [0.0] * N)
+
+
+# ============================================================================ regularisation
+def test_lin_vel_z():
+    s = make_state(base_lin_vel=torch.tensor([[1.0, 2.0, 0.5], [0.0, 0.0, -2.0], [3.0, 3.0, 0.0], [0.0, 0.0, 0.1]]))
+    close(REWARDS["lin_vel_z"](s), [0.25, 4.0, 0.0, 0.01])
+
+
+def test_ang_vel_xy():
+    s = make_state(base_ang_vel=torch.tensor([[0.3, 0.4, 5.0], [0.0, 0.0, 2.0], [-1.0, 0.0, 0.0], [1.0, 2.0, 0.0]]))
+    close(REWARDS["ang_vel_xy"](s), [0.25, 0.0, 1.0, 5.0])
+
+
+def test_orientation_upright_and_tilted():
+    theta = 0.3
+    quats = torch.tensor([
+        [1.0, 0.0, 0.0, 0.0],  # upright
+        [math.cos(theta / 2), math.sin(theta / 2), 0.0, 0.0],  # roll by theta
+        [math.cos(theta / 2), 0.0, math.sin(theta / 2), 0.0],  # pitch by theta
+        [math.cos(0.7), 0.0, 0.0, math.sin(0.7)],  # pure yaw: still upright
+    ])
+    s = make_state(projected_gravity=projected_gravity(quats))
+    close(REWARDS["orientation"](s), [0.0, math.sin(theta) ** 2, math.sin(theta) ** 2, 0.0])
+
+
+def test_base_height():
+    target = make_state().cfg.rewards.base_height_target
+    z = torch.tensor([target, target - 0.05, target + 0.1, 0.0])
+    s = make_state(base_pos=torch.stack([torch.ones(N), -torch.ones(N), z], dim=1))
+    close(REWARDS["base_height"](s), [0.0, 0.05**2, 0.1**2, target**2])
+
+
+@pytest.mark.parametrize("name,field", [("torques", "torques"), ("dof_vel", "dof_vel")])
+def test_sum_of_squares_terms(name, field):
+    x = torch.zeros(N, A)
+    x[1, 0], x[1, 5] = 3.0, -4.0
+    x[2] = 0.5
+    s = make_state(**{field: x})
+    close(REWARDS[name](s), [0.0, 25.0, A * 0.25, 0.0])
+
+
+def test_dof_acc():
+    last = torch.zeros(N, A)
+    cur = torch.zeros(N, A)
+    cur[1, 3] = 0.1  # Δv = 0.1 in one policy step
+    last[2] = 1.0
+    cur[2] = 1.0  # constant velocity: no acceleration
+    cur[3, :2] = torch.tensor([0.02, -0.04])
+    s = make_state(dof_vel=cur, last_dof_vel=last)
+    close(REWARDS["dof_acc"](s), [0.0, (0.1 / DT) ** 2, 0.0, (0.02 / DT) ** 2 + (0.04 / DT) ** 2])
+
+
+def test_action_rate():
+    a, la = torch.zeros(N, A), torch.zeros(N, A)
+    a[0] = 1.0
+    la[0] = 1.0  # unchanged
+    a[1, 0], la[1, 0] = 0.5, -0.5
+    a[2, :3] = 2.0
+    s = make_state(actions=a, last_actions=la)
+    close(REWARDS["action_rate"](s), [0.0, 1.0, 12.0, 0.0])
+
+
+def test_collision_counts_links_above_threshold():
+    thr = make_state().cfg.asset.contact_force_threshold
+    f = torch.zeros(N, PEN)
+    f[1] = torch.tensor([0.5, thr, thr + 0.5, 20.0, 0.0, 0.0, 0.0, 0.0])  # at the threshold does not count
+    f[2] = 100.0
+    f[3, 7] = thr + 1e-3
+    s = make_state(penalized_contact_force=f)
+    close(REWARDS["collision"](s), [0.0, 2.0, float(PEN), 1.0])
+
+
+def test_termination_only_for_non_timeout_resets():
+    s = make_state(
+        reset_buf=torch.tensor([True, True, False, False]),
+        time_out_buf=torch.tensor([False, True, False, True]),
+    )
+    r = REWARDS["termination"](s)
+    assert r.dtype == torch.float32
+    close(r, [1.0, 0.0, 0.0, 0.0])
+
+
+def test_dof_pos_limits():
+    s = make_state()
+    lo, hi = s.dof_pos_soft_limits[:, 0], s.dof_pos_soft_limits[:, 1]
+    pos = torch.zeros(N, A)
+    pos[0] = 0.5 * (lo + hi)  # mid-range
+    pos[1] = hi - 1e-3  # just inside
+    pos[2, 0] = hi[0] + 0.3
+    pos[2, 1] = lo[1] - 0.2
+    pos[3] = hi + 0.1  # every joint over
+    s.dof_pos = pos
+    close(REWARDS["dof_pos_limits"](s), [0.0, 0.0, 0.5, A * 0.1])
+
+
+def test_dof_pos_limits_per_joint_limits():
+    """Each joint is compared with its own row of the (num_joints, 2) soft-limit table."""
+    limits = torch.stack([-torch.arange(1, A + 1.0) * 0.1, torch.arange(1, A + 1.0) * 0.1], dim=1)
+    pos = torch.full((1, A), 0.25)  # inside for joints 2.. (limit >= 0.3), over by 0.15 and 0.05 for joints 0, 1
+    s = make_state(n=1, dof_pos=pos, dof_pos_soft_limits=limits)
+    close(REWARDS["dof_pos_limits"](s), [0.15 + 0.05])
+
+
+def test_stand_still_only_when_standing():
+    s = make_state()
+    dev = torch.zeros(N, A)
+    dev[:, 0], dev[:, 4] = 0.2, -0.3
+    s.dof_pos = s.default_dof_pos + dev
+    s.commands = torch.tensor([
+        [0.0, 0.0, 0.0, 0.0],  # standing
+        [0.5, 0.0, 0.0, 0.0],  # walking
+        [0.05, 0.0, 0.7, 0.0],  # below the small-command threshold: standing (yaw ignored)
+        [0.0, 0.2, 0.0, 0.0],  # walking sideways
+    ])
+    close(REWARDS["stand_still"](s), [0.5, 0.0, 0.5, 0.0])
+    # at the default pose there is nothing to penalise
+    s.dof_pos = s.default_dof_pos.repeat(N, 1)
+    close(REWARDS["stand_still"](s), [0.0] * N)
+
+
+KNOWN_ANSWER_TESTS = {
+    "tracking_lin_vel", "tracking_ang_vel", "feet_air_time", "lin_vel_z", "ang_vel_xy", "orientation",
+    "base_height", "torques", "dof_vel", "dof_acc", "action_rate", "collision", "termination", "dof_pos_limits",
+    "stand_still",
+}
+
+
+def test_every_registered_reward_has_a_known_answer_test():
+    assert set(REWARDS) == KNOWN_ANSWER_TESTS
+
+
+def test_every_config_scale_is_a_registered_reward():
+    assert set(class_to_dict(Go2FlatCfg.rewards.scales)) <= set(REWARDS)
+
+
+# ============================================================================ contract
+@pytest.mark.parametrize("name", sorted(REWARDS))
+def test_reward_is_pure(name):
+    s = random_state(seed=7)
+    before = {k: v.clone() for k, v in vars(s).items() if isinstance(v, torch.Tensor)}
+    cfg_before = class_to_dict(s.cfg)
+    r = REWARDS[name](s)
+    assert r.shape == (N,) and r.dtype == torch.float32 and torch.isfinite(r).all()
+    for k, v in before.items():
+        assert torch.equal(getattr(s, k), v), f"{name} mutated {k}"
+    assert class_to_dict(s.cfg) == cfg_before
+    # the result is a fresh tensor: editing it (the env scales and sums it) leaves the state alone
+    r.add_(123.0)
+    for k, v in before.items():
+        assert torch.equal(getattr(s, k), v), f"{name} returns a view of {k}"
+    torch.testing.assert_close(REWARDS[name](s), r - 123.0)
+
+
+# ============================================================================ resolution and table
+def test_resolve_unknown_term_raises_naming_it():
+    with pytest.raises(KeyError, match="bogus"):
+        resolve_reward_terms({"tracking_lin_vel": 1.0, "bogus": 2.0}, DT)
+
+
+def test_resolve_drops_zero_scales_and_multiplies_by_dt():
+    scales = {"tracking_lin_vel": 1.5, "collision": -1.0, "termination": -0.0, "orientation": 0.0, "torques": -2e-4}
+    terms = resolve_reward_terms(scales, DT)
+    assert list(terms) == ["tracking_lin_vel", "collision", "torques"]
+    for name, (fn, scaled) in terms.items():
+        assert fn is REWARDS[name]
+        assert scaled == pytest.approx(scales[name] * DT)
+
+
+def test_resolve_go2_config():
+    scales = class_to_dict(instantiate(Go2FlatCfg).rewards.scales)
+    terms = resolve_reward_terms(scales, DT)
+    assert set(terms) == {k for k, v in scales.items() if v != 0.0}
+    assert "dof_pos_limits" in terms and "termination" not in terms
+    assert terms["dof_pos_limits"][1] == pytest.approx(-10.0 * DT)
+
+
+def test_format_reward_table_lists_terms():
+    terms = resolve_reward_terms({"tracking_lin_vel": 1.0, "collision": -2.5, "orientation": 0.0}, DT)
+    table = format_reward_table(terms, DT).splitlines()
+    assert "reward term" in table[0]
+    assert len(table) == 1 + len(terms)
+    rows = {line.split()[0]: [float(x) for x in line.split()[1:]] for line in table[1:]}
+    assert set(rows) == {"tracking_lin_vel", "collision"}
+    assert rows["collision"] == pytest.approx([-2.5, -2.5 * DT])
+    assert rows["tracking_lin_vel"] == pytest.approx([1.0, DT])
