@@ -1,4 +1,5 @@
-"""Rollout recordings for rerun (``.rrd`` files): bodies, skeleton, trunk box, command arrow and contacts.
+"""Rollout recordings for rerun (``.rrd`` files): bodies, skeleton, trunk box, command arrow, floor contacts and, on
+obstacle tasks, the obstacle meshes, the occupied collision-domain points and the links flagged as colliding.
 
 rerun-sdk is imported here only, when a recording is asked for, so training runs without it.
 """
@@ -12,7 +13,7 @@ import torch
 
 from legged_traverse.utils.math import quat_rotate
 
-ENV_SPACING = 1.0  # [m] every env is its own world at the origin; recordings lay them side by side along y
+ENV_SPACING = 2.0  # [m] every env is its own world at the origin; recordings lay them side by side along y
 _LEG_CHAIN = ("hip", "thigh", "calf", "foot")
 
 
@@ -50,14 +51,54 @@ class RerunRecorder:
         trunk = m.geom("base_trunk").id if "base_trunk" in {m.geom(i).name for i in range(m.ngeom)} else None
         self.trunk_half = m.geom_size[trunk].tolist() if trunk is not None else [0.19, 0.05, 0.06]
         self.offsets = np.stack([np.array([0.0, ENV_SPACING * i, 0.0]) for i in range(self.n)])
-        self.rec.log("world/ground", rr.Boxes3D(centers=[[0, ENV_SPACING * (self.n - 1) / 2, -0.005]],
-                                                half_sizes=[[3.0, ENV_SPACING * self.n / 2 + 0.5, 0.005]],
+        self.rec.log("world/ground", rr.Boxes3D(centers=[[2.0, ENV_SPACING * (self.n - 1) / 2, -0.005]],
+                                                half_sizes=[[4.5, ENV_SPACING * self.n / 2 + 0.5, 0.005]],
                                                 colors=[[120, 120, 120]]), static=True)
+
+    def _log_obstacles(self, env, step: int) -> None:
+        """Obstacle meshes of envs that are new or were reset since the last step (geometry changes on reset)."""
+        course = getattr(env, "course", None)
+        if course is None:
+            return
+        from legged_traverse.terrain.meshes import boxes_mesh
+
+        fresh = range(self.n) if step == 0 else [i for i in range(self.n) if int(env.episode_length_buf[i]) == 0]
+        for i in fresh:
+            mesh = boxes_mesh(course.centers[i].cpu().numpy(), course.halves[i].cpu().numpy(), self.offsets[i])
+            name = course.names[int(course.type_idx[i])]
+            label = f"{name} {float(course.difficulty()[i]):.2f} m (level {int(course.level[i])})"
+            if len(mesh.vertices):
+                self.rec.log(f"world/env{i}/obstacle", self.rr.Mesh3D(
+                    vertex_positions=mesh.vertices, triangle_indices=mesh.faces,
+                    vertex_normals=mesh.vertex_normals, albedo_factor=[150, 120, 90]))
+            self.rec.log(f"world/env{i}/obstacle_label", self.rr.TextDocument(label))
+
+    def _log_collisions(self, env, xpos: np.ndarray) -> None:
+        """Occupied collision-domain points and the links flagged as colliding (c_t)."""
+        if not hasattr(env, "collision_domain"):
+            return
+        from legged_traverse.utils.math import yaw_from_quat
+
+        yaw = yaw_from_quat(env.base_quat[: self.n]).cpu()
+        off = env.domain_offsets.cpu()
+        c, s = torch.cos(yaw).unsqueeze(1), torch.sin(yaw).unsqueeze(1)
+        base = env.base_pos[: self.n].cpu()
+        pts = torch.stack([base[:, 0:1] + c * off[:, 0] - s * off[:, 1], base[:, 1:2] + s * off[:, 0] + c * off[:, 1],
+                           base[:, 2:3] + off[:, 2].unsqueeze(0).expand(self.n, -1)], dim=-1).numpy()
+        occupied = env.collision_domain[: self.n].cpu().numpy()
+        labels = env.collision_labels[: self.n].cpu().numpy()
+        for i in range(self.n):
+            self.rec.log(f"world/env{i}/collision_domain", self.rr.Points3D(
+                pts[i][occupied[i]] + self.offsets[i], radii=0.012, colors=[[250, 200, 30]]))
+            self.rec.log(f"world/env{i}/colliding_links", self.rr.Points3D(
+                xpos[i][labels[i]], radii=0.04, colors=[[255, 0, 200]],
+                labels=[n for n, hit in zip(self.link_names, labels[i]) if hit]))
 
     def log_step(self, env, step: int) -> None:
         """Log the state of the recorded envs after ``env.step``."""
         rr, n = self.rr, self.n
         self.rec.set_time("step", sequence=step)
+        self._log_obstacles(env, step)
         xpos = env.sim.data_view("xpos")[:n][:, self.link_body_ids].cpu().numpy() + self.offsets[:, None, :]
         quat = env.base_quat[:n].cpu()
         contact = (env.link_floor_force[:n] > env.cfg.asset.contact_force_threshold).cpu().numpy()
@@ -80,6 +121,7 @@ class RerunRecorder:
             self.rec.log(f"{base}/contacts", rr.Points3D(hit, radii=0.03, colors=[[230, 40, 40]]))
             err = float(torch.norm(env.commands[i, :2] - env.base_lin_vel[i, :2]))
             self.rec.log(f"metrics/env{i}/lin_vel_error", rr.Scalars(err))
+        self._log_collisions(env, xpos)
 
     def close(self) -> str:
         """Flush and return the recording's path."""

@@ -3,7 +3,8 @@
 Prints JSON with
 - ``physics_steps_per_s``: world-steps of MuJoCo-Warp alone (the captured decimation loop, no env logic),
 - ``env_steps_per_s_stepping``: env steps of ``env.step`` with random actions (physics + rewards + obs + resets),
-- ``env_steps_per_s_ppo``: env steps of full PPO iterations (rollout with the policy + PPO update).
+- ``env_steps_per_s_ppo``: env steps of full PPO iterations (rollout with the policy + PPO update),
+- on obstacle tasks, ``collision_domain_ms``: one evaluation of the collision-domain grid for all envs.
 The first call of each phase (kernel compile, graph capture) is excluded.
 """
 
@@ -50,6 +51,8 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
     _sync(device)
     stepping = steps * num_envs / (time.perf_counter() - t)
 
+    extra = _collision_domain_timing(env, device) if hasattr(env, "collision_domain") else {}
+
     runner = make_runner(env, train_cfg, log_dir=None, device=device)
     runner.learn(1)  # warm-up iteration
     _sync(device)
@@ -69,6 +72,29 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
         "env_steps_per_s_ppo": round(ppo),
         "ppo_iteration_s": round(ppo_s / iterations, 4),
         "nonfinite_resets": int(env.nonfinite_total),
+        **extra,
+    }
+
+
+def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
+    """Milliseconds per evaluation of the collision-domain occupancy h_t for all envs."""
+    from legged_traverse.envs.collision import occupancy
+    from legged_traverse.utils.math import yaw_from_quat
+
+    def once():
+        return occupancy(env.base_pos, yaw_from_quat(env.base_quat), env.domain_offsets, env.course.centers,
+                         env.course.halves)
+
+    once()
+    _sync(device)
+    t = time.perf_counter()
+    for _ in range(reps):
+        once()
+    _sync(device)
+    return {
+        "collision_domain_ms": round(1e3 * (time.perf_counter() - t) / reps, 3),
+        "collision_domain_points": int(env.domain_offsets.shape[0]),
+        "links_in_collision_mean": round(float(env.collision_labels.float().sum(1).mean()), 3),
     }
 
 

@@ -1,0 +1,128 @@
+"""Per-world obstacle slots vs. one shared course laid out in a grid: physics speed of both layouts.
+
+``python -m legged_traverse.scripts.compare_layouts --num_envs 4096``
+
+- ``slots``: every world holds one obstacle (2 box slots on a mocap body) at its own difficulty — what
+  ``go2_traverse`` uses.
+- ``grid``: every world holds the whole course (4 types x ``--levels`` levels of static boxes on the world body,
+  legged_gym-style) and each world's robot stands in its own cell of that grid.
+Both use the same Go2 scene and obstacle geometry; robots stand under PD. Prints JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import types
+
+import mujoco
+import torch
+
+import legged_traverse.envs  # noqa: F401
+from legged_traverse.envs.go2.go2_flat_config import GO2_LINKS
+from legged_traverse.registry import task_registry
+from legged_traverse.sim.scene import build_scene
+from legged_traverse.sim.warp_sim import SimOptions, WarpSim
+from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, level_values
+from legged_traverse.utils.cli import default_device, one_line_errors
+
+CELL = 4.0  # [m] grid pitch of the shared course
+
+
+def _course_boxes(levels: int):
+    """All (type, level) obstacles of the course, each at its grid cell: list of (center, half) in world frame."""
+    boxes = []
+    for row, name in enumerate(("highland", "barrier", "tunnel", "crack")):
+        obstacle = OBSTACLE_TYPES[name]()
+        for col, value in enumerate(level_values(obstacle.train_range, levels)):
+            c, h = obstacle.boxes(value.view(1), torch.ones(1), 1.2)
+            for k in range(c.shape[1]):
+                boxes.append(((c[0, k] + torch.tensor([col * CELL, row * CELL, 0.0])).tolist(), h[0, k].tolist()))
+    return boxes
+
+
+def _grid_model(levels: int) -> mujoco.MjModel:
+    cfg, _ = task_registry.make_cfgs("go2_flat")
+    spec = mujoco.MjSpec.from_file(cfg.asset.file)
+    floor = spec.worldbody.add_geom()
+    floor.name, floor.type, floor.size = "floor", mujoco.mjtGeom.mjGEOM_PLANE, [0.0, 0.0, 0.05]
+    for i, (c, h) in enumerate(_course_boxes(levels)):
+        g = spec.worldbody.add_geom()
+        g.name, g.type, g.pos, g.size = f"course_{i}", mujoco.mjtGeom.mjGEOM_BOX, c, h
+    return spec.compile()
+
+
+def _time(sim: WarpSim, steps: int, device: str) -> float:
+    sim.step()
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
+    t = time.perf_counter()
+    for _ in range(steps):
+        sim.step()
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
+    sim.check_overflow()
+    return steps * sim.options.decimation * sim.num_worlds / (time.perf_counter() - t)
+
+
+def _stand(sim: WarpSim, m: mujoco.MjModel, xy: torch.Tensor | None) -> None:
+    key = mujoco.MjData(m)
+    sim.qpos[:] = torch.tensor(key.qpos, dtype=torch.float)
+    sim.qpos[:, 2] = 0.30
+    legs = torch.tensor([0.0, 0.9, -1.8] * 4)
+    sim.qpos[:, 7:19] = legs
+    sim.ctrl[:] = legs
+    if xy is not None:
+        sim.qpos[:, 0:2] = xy
+
+
+def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    out = {"num_envs": num_envs, "device": device,
+           "card": torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu"}
+
+    # slots: the go2_traverse scene and its own course code
+    from legged_traverse.terrain.course import ObstacleCourse
+
+    scene = build_scene(cfg.asset.file, GO2_LINKS, 0.005, 4, 8, obstacle_slots=2)
+    fields = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
+    sim = WarpSim(scene.model, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320,
+                                          batched_fields=fields))
+    oc = types.SimpleNamespace(**{k: v for k, v in vars(cfg.obstacles).items()})
+    course = ObstacleCourse(oc, num_envs, device)
+    slots = torch.tensor(scene.slot_geoms, device=device)
+    rows, cols = torch.arange(num_envs, device=device).unsqueeze(1), slots.unsqueeze(0)
+    sim.model_view("geom_pos")[rows, cols] = course.centers
+    sim.model_view("geom_size")[rows, cols] = course.halves
+    sim.model_view("geom_rbound")[rows, cols] = torch.norm(course.halves, dim=-1)
+    sim.model_view("geom_aabb")[rows, cols, 1] = course.halves
+    _stand(sim, scene.model, None)
+    out["slots_physics_steps_per_s"] = round(_time(sim, steps, device))
+    out["slots_geoms_per_world"] = int(scene.model.ngeom)
+    del sim
+
+    # grid: the whole course in every world, robots spread over the cells
+    m = _grid_model(levels)
+    sim = WarpSim(m, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320))
+    cell = torch.arange(num_envs, device=device) % (4 * levels)
+    xy = torch.stack([(cell % levels).float() * CELL, (cell // levels).float() * CELL], dim=1)
+    _stand(sim, m, xy)
+    out["grid_physics_steps_per_s"] = round(_time(sim, steps, device))
+    out["grid_geoms_per_world"] = int(m.ngeom)
+    return out
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--num_envs", type=int, default=4096)
+    p.add_argument("--levels", type=int, default=10)
+    p.add_argument("--steps", type=int, default=100)
+    p.add_argument("--device", default=None)
+    a = p.parse_args(argv)
+    print(json.dumps(compare(a.num_envs, a.levels, a.steps, default_device(a.device))))
+
+
+if __name__ == "__main__":
+    main()
