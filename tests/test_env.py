@@ -113,7 +113,8 @@ def test_time_out_is_reported_separately():
     _, _, dones, extras = env.step(torch.zeros(2, env.num_actions))
     assert dones.tolist() == [False, True]
     assert extras["time_outs"].tolist() == [False, True]
-    assert "rew_tracking_lin_vel" in extras["episode"]
+    log = extras["log"]
+    assert "rew_tracking_lin_vel" in log and "/metrics/lin_vel_error" in log  # episode stats beside step metrics
 
 
 def test_body_frame_velocity_uses_wxyz_quaternions():

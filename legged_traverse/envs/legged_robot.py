@@ -84,6 +84,8 @@ class LeggedRobot(VecEnv):
         events.check_range("motor_strength_range", dr.motor_strength_range, 0.0)
         if self.cfg.control.decimation < 1:
             raise ValueError(f"control.decimation must be at least 1, got {self.cfg.control.decimation}")
+        if int(getattr(self.cfg.observations, "history_length", 0)) < 0:
+            raise ValueError(f"observations.history_length must be non-negative, got {self.cfg.observations.history_length}")
 
     def batched_fields(self) -> tuple[str, ...]:
         """Model fields that get one copy per world. Subclasses add theirs (e.g. obstacle geometry)."""
@@ -170,8 +172,6 @@ class LeggedRobot(VecEnv):
         spec = class_to_dict(self.cfg.observations)
         noisy = set(spec.pop("noisy_groups", []))
         self.history_length = int(spec.pop("history_length", 0))
-        if self.history_length < 0:
-            raise ValueError(f"observations.history_length must be non-negative, got {self.history_length}")
         unknown = sorted(noisy - set(spec))
         if unknown:
             raise KeyError(f"observations.noisy_groups names unknown groups {unknown}")
@@ -365,9 +365,12 @@ class LeggedRobot(VecEnv):
         sim.model_view("actuator_biasprm")[env_ids, :, 2] = -kd * s
 
     def _log_episodes(self, env_ids: torch.Tensor) -> None:
+        """Episode statistics of finished envs, put in ``extras["log"]`` beside the per-step metrics: rsl-rl's logger
+        reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps both. Names without a
+        slash are logged under ``Episode/``."""
         ep = {f"rew_{k}": v[env_ids].mean() / self.max_episode_length_s for k, v in self.episode_sums.items()}
         ep["nonfinite_resets_total"] = self.nonfinite_total.float()
-        self.extras.setdefault("episode", {}).update(ep)
+        self.extras.setdefault("log", {}).update(ep)
 
     # ================================================================== helpers
     def dof_pos_default_np(self) -> np.ndarray:

@@ -107,6 +107,6 @@ class LeggedTraverse(LeggedRobot):
     def _log_episodes(self, env_ids: torch.Tensor) -> None:
         super()._log_episodes(env_ids)
         travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
-        self.extras["episode"]["travel_ratio"] = (
+        self.extras["log"]["travel_ratio"] = (
             travelled.sum() / self.commanded_distance[env_ids].sum().clamp(min=1e-6)
         )
