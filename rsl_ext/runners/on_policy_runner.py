@@ -47,6 +47,31 @@ class LeggedOnPolicyRunner(OnPolicyRunner):
     """OnPolicyRunner whose checkpoints are written atomically (a crash never leaves a half-written file) and
     whose ``load`` names the mismatched network instead of failing deep inside ``load_state_dict``."""
 
+    def _configure_multi_gpu(self) -> None:
+        """rsl-rl's torchrun set-up, with the gloo backend for CPU ranks (CI) and NCCL for ``cuda:<local_rank>``."""
+        self.gpu_world_size = int(os.getenv("WORLD_SIZE", "1"))
+        self.is_distributed = self.gpu_world_size > 1
+        if not self.is_distributed:
+            self.gpu_local_rank = self.gpu_global_rank = 0
+            self.cfg["multi_gpu"] = None
+            return
+        self.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
+        self.gpu_global_rank = int(os.getenv("RANK", "0"))
+        self.cfg["multi_gpu"] = {
+            "global_rank": self.gpu_global_rank,
+            "local_rank": self.gpu_local_rank,
+            "world_size": self.gpu_world_size,
+        }
+        on_cuda = str(self.device).startswith("cuda")
+        if on_cuda and self.device != f"cuda:{self.gpu_local_rank}":
+            raise ValueError(f"rank {self.gpu_global_rank} must run on cuda:{self.gpu_local_rank}, not {self.device}")
+        if not torch.distributed.is_initialized():
+            torch.distributed.init_process_group(
+                backend="nccl" if on_cuda else "gloo", rank=self.gpu_global_rank, world_size=self.gpu_world_size
+            )
+        if on_cuda:
+            torch.cuda.set_device(self.gpu_local_rank)
+
     def save(self, path: str, infos: dict | None = None) -> None:
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
