@@ -77,7 +77,7 @@ def test_privileged_and_label_groups():
     torch.testing.assert_close(out[:, 0], s.dr_friction)
     torch.testing.assert_close(out[:, 2:5], s.dr_com_displacement)
     label = ObservationGroup("base_velocity", ["base_lin_vel"], s.cfg, noisy=True)  # no noise key: stays clean
-    torch.testing.assert_close(label.compute(s), s.base_lin_vel * 2.0)
+    torch.testing.assert_close(label.compute(s), s.base_lin_vel)  # the label is in m/s, unscaled
 
 
 def test_noise_off_is_deterministic_and_hand_computed():

@@ -1,5 +1,6 @@
 """Registers the built-in tasks."""
 
+import legged_traverse.envs.rewards_traverse  # noqa: F401  (registers the Table III reward terms)
 from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
 from legged_traverse.envs.go2.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
 from legged_traverse.envs.legged_robot import LeggedRobot

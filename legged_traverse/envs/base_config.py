@@ -59,6 +59,7 @@ class LeggedRobotCfg:
     class asset:
         file = ""
         foot_bodies: list[str] = []
+        hip_joints: list[str] = []  # abduction joints, in the order FL, FR, RL, RR
         link_bodies: list[str] = []  # every body that gets a contact sensor
         penalize_contacts_on: list[str] = []  # substrings of link bodies (collision reward)
         terminate_after_contacts_on: list[str] = []  # substrings of link bodies (termination)

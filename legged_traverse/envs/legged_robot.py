@@ -133,6 +133,11 @@ class LeggedRobot(VecEnv):
                                 dtype=torch.long)
 
         self.feet_idx = torch.tensor([links.index(f) for f in c.asset.foot_bodies], device=dev, dtype=torch.long)
+        hips = list(getattr(c.asset, "hip_joints", []))
+        unknown_hips = [h for h in hips if h not in self.joint_names]
+        if unknown_hips:
+            raise KeyError(f"asset.hip_joints names unknown joints {unknown_hips}")
+        self.hip_dof_idx = torch.tensor([self.joint_names.index(h) for h in hips], device=dev, dtype=torch.long)
         self.penalized_idx = select(list(c.asset.penalize_contacts_on))
         self.termination_idx = select(list(c.asset.terminate_after_contacts_on))
         adr = torch.tensor(self.scene.floor_contacts.adr, device=dev, dtype=torch.long)
@@ -244,6 +249,7 @@ class LeggedRobot(VecEnv):
         self.link_floor_force = torch.norm(forces, dim=-1)
         self.penalized_contact_force = self.link_floor_force[:, self.penalized_idx]
         self.feet_floor_force = self.link_floor_force[:, self.feet_idx]
+        self.feet_force = forces[:, self.feet_idx]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
 
     def _update_state(self) -> None:
         """The one place where per-env memory advances (air time); reset in :meth:`reset_idx`."""

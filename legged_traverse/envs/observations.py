@@ -49,7 +49,7 @@ OBS_TERMS: dict[str, ObsTerm] = {
     "com_displacement": ObsTerm(lambda s: s.dr_com_displacement),
     "motor_strength": ObsTerm(lambda s: s.dr_motor_strength),
     # labels (no actor reads them)
-    "base_lin_vel": ObsTerm(lambda s: s.base_lin_vel, "lin_vel", None),
+    "base_lin_vel": ObsTerm(lambda s: s.base_lin_vel),  # [m/s], unscaled: the velocity estimator's target
     "collision_labels": ObsTerm(lambda s: s.collision_labels.float()),  # c_t per link, 0/1
     "collision_forces": ObsTerm(lambda s: s.link_obstacle_force),  # |F| per link against obstacles [N]
     # privileged scene information

@@ -1,3 +1,4 @@
 from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedOnPolicyRunner
+from rsl_ext.runners.teacher_runner import TeacherRunner
 
-__all__ = ["CheckpointError", "LeggedOnPolicyRunner"]
+__all__ = ["CheckpointError", "LeggedOnPolicyRunner", "TeacherRunner"]

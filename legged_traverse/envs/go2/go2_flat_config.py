@@ -33,6 +33,7 @@ class Go2FlatCfg(LeggedRobotCfg):
         file = os.path.join(RESOURCES_DIR, "robots", "go2", "go2.xml")
         link_bodies = GO2_LINKS
         foot_bodies = [f"{leg}_foot" for leg in LEGS]
+        hip_joints = [f"{leg}_hip_joint" for leg in LEGS]  # FL, FR, RL, RR (the hip_position reward's order)
         penalize_contacts_on = ["thigh", "calf"]
         terminate_after_contacts_on = ["base"]
 

@@ -1,7 +1,7 @@
-"""Unitree Go2 walking into obstacles it cannot see: the ``go2_traverse`` task (paper §II, Table I)."""
+"""Unitree Go2 walking into obstacles it cannot see: the ``go2_traverse`` task and its teacher (paper §II, Tables
+I, III and V)."""
 
 from __future__ import annotations
-
 
 from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
 
@@ -35,10 +35,33 @@ class Go2TraverseCfg(Go2FlatCfg):
         collision_force_threshold = 1.0  # [N] link-obstacle force above which c_t = 1
         feet_support_is_ground = True  # a foot standing on an obstacle's top is support, not a collision
 
+    class rewards(Go2FlatCfg.rewards):
+        only_positive_rewards = False  # the goal-velocity penalty for moving backwards (K-) must reach PPO
+        goal_velocity_k_positive = 1.0  # K+
+        goal_velocity_k_negative = -3.0  # K-
+        yaw_tracking_k = 4.0  # exp(-k |w_cmd - w|)
+        hip_guide_weight = 0.5  # W1
+        hip_natural_weight = 0.5  # W2
+
+        class scales:  # Table III (a fresh group: none of go2_flat's terms)
+            goal_velocity = 1.5
+            yaw_tracking = 0.5
+            hip_position = -0.5
+            collision_links = -10.0
+            lin_vel_z = -0.5
+            ang_vel_xy = -0.01
+            dof_acc = -2.5e-7
+            action_rate_norm = -0.1
+            delta_torques = -1.0e-7
+            torques = -1.0e-5
+            dof_error = -0.04
+            feet_stumble = -1.0
+            dof_pos_limits = -10.0
+
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)
         collision_labels = ["collision_labels"]  # c_t (label)
-        collision_forces = ["collision_forces"]  # per-link |F| against obstacles (label, collision penalty)
+        collision_forces = ["collision_forces"]  # per-link |F| against obstacles (label)
         history_length = 10
 
     class sim(Go2FlatCfg.sim):
@@ -47,8 +70,48 @@ class Go2TraverseCfg(Go2FlatCfg):
 
 
 class Go2TraverseCfgPPO(Go2FlatCfgPPO):
+    """The teacher: PPO (Table V) with the estimator losses, on the Table I networks."""
+
     class runner(Go2FlatCfgPPO.runner):
+        class_name = "rsl_ext.runners.teacher_runner:TeacherRunner"
         experiment_name = "go2_traverse"
-        obs_groups = {"actor": ["policy"], "critic": ["policy", "privileged", "base_velocity", "collision_domain"]}
+        num_steps_per_env = 24
+        max_iterations = 12000  # the paper's teacher budget
+        save_interval = 100
+        record_interval = 0  # > 0: a rerun recording of a training rollout every N iterations (needs rerun-sdk)
+        record_envs = 4
+        obs_groups = {
+            "actor": ["policy", "history", "privileged", "collision_domain"],
+            "critic": ["policy", "privileged", "base_velocity", "collision_domain"],
+        }
 
+    class algorithm(Go2FlatCfgPPO.algorithm):
+        class_name = "rsl_ext.algorithms.ppo_aux:PPOAux"
+        learning_rate = 2.0e-4
+        schedule = "fixed"
+        gamma = 0.99
+        lam = 0.95
+        num_learning_epochs = 5
+        num_mini_batches = 4
+        entropy_coef = 0.01
+        value_loss_coef = 1.0
+        clip_param = 0.2
+        aux_cfg = {
+            "collision_coef": 1.0,
+            "collision_pos_weight": 5.0,  # collisions are rare next to free steps
+            "velocity_coef": 1.0,
+            "roa_estimator_coef": 1.0,
+            "roa_regularizer": {"start": 0.0, "end": 1.0, "start_iter": 500, "end_iter": 3000},
+            "learning_rate": 1.0e-3,
+        }
 
+    class actor(Go2FlatCfgPPO.actor):
+        class_name = "rsl_ext.models.teacher:TeacherModel"
+        hidden_dims = [512, 256, 128]
+        domain_encoder_dims = [256, 128, 64]
+        domain_latent_dim = 32
+        privileged_encoder_dims = [64, 32]
+        privileged_latent_dim = 8
+        velocity_dims = [128, 64]
+        collision_steps = 10
+        privileged_steps = 5

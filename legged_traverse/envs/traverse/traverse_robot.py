@@ -62,6 +62,7 @@ class LeggedTraverse(LeggedRobot):
         super()._read_physics_state()
         force = self.sim.sensordata[:, self.obstacle_force_idx]  # (n, links, 3), world frame
         self.link_obstacle_force = torch.norm(force, dim=-1)
+        self.feet_force = self.feet_force + force[:, self.feet_idx]  # ground + obstacle support/stumble forces
         self.collision_labels = collision.link_collisions(
             force, float(self.cfg.asset.collision_force_threshold), self.is_foot,
             bool(self.cfg.asset.feet_support_is_ground),

@@ -1,0 +1,143 @@
+"""Reward terms of the traverse task (paper Table III) that :mod:`legged_traverse.envs.rewards` does not have.
+
+Importing this module registers the terms below with the shared :data:`~legged_traverse.envs.rewards.REWARDS`
+registry (via the same ``@reward`` decorator), so a config line ``rewards.scales.<name> = w`` can use them. The
+Table III terms that already exist there (``lin_vel_z``, ``ang_vel_xy``, ``dof_acc``, ``torques``,
+``dof_pos_limits``, …) are not redefined.
+
+Like every reward term, each function is pure: it reads the state ``s`` (the env, or a namespace in tests) and
+the parameters in ``s.cfg.rewards`` / ``s.cfg.commands`` and returns a fresh tensor of shape (num_envs,). Penalties
+are returned positive; the sign lives in the config scale (e.g. Table III's −0.5 for Hip Position).
+
+State read here, beyond that of the base terms:
+    ``base_quat`` (n, 4) w x y z; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order FL, FR, RL, RR;
+    ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
+    contact force per foot.
+
+Parameters read here: ``cfg.rewards.goal_velocity_k_positive`` / ``goal_velocity_k_negative`` (paper: 1, −3),
+``cfg.rewards.yaw_tracking_k`` (4), ``cfg.rewards.hip_guide_weight`` / ``hip_natural_weight`` (W1 = W2 = 0.5),
+``cfg.commands.small_command_threshold``.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from legged_traverse.envs.rewards import reward
+from legged_traverse.utils.math import yaw_from_quat
+
+__all__ = [
+    "action_rate_norm",
+    "collision_links",
+    "delta_torques",
+    "dof_error",
+    "feet_stumble",
+    "goal_velocity",
+    "hip_position",
+    "yaw_tracking",
+]
+
+FEET_STUMBLE_RATIO = 4.0  # Table III: |F_hor| > 4 |F_ver|
+
+
+# --------------------------------------------------------------------------- task
+@reward
+def goal_velocity(s) -> torch.Tensor:
+    """Linear-velocity tracking with a heading constraint (paper eq. 4–5).
+
+    ``p = v · cos(θ_cmd − θ_yaw)`` is the forward base speed ``v = base_lin_vel[:, 0]`` projected onto the
+    commanded heading ``θ_cmd = commands[:, 3]`` (``θ_yaw`` the base heading from ``base_quat``), and
+
+        r = L · |min(p, v_cmd) / v_cmd|,   L = K_positive if p > 0, K_negative if p < 0, 0 if p == 0,
+
+    with ``v_cmd = commands[:, 0]``. The reward is capped at ``K_positive`` (1 in the paper) at and above the
+    commanded speed and is a penalty ``K_negative · |p| / v_cmd`` (K_negative = −3) when moving backwards along the
+    heading, which discourages the "bounce back and run at it again" policy the paper describes.
+
+    Standing commands: where ``v_cmd`` is below ``cfg.commands.small_command_threshold`` (the command is to
+    stand) the term is 0 — eq. 4 is undefined at ``v_cmd = 0`` and is not evaluated there (no division by ~0).
+    The formula assumes a forward command (``v_cmd > 0``, as in the traverse task's ``lin_vel_x`` range), so
+    negative ``v_cmd`` counts as standing too. The lateral command and lateral velocity are ignored.
+    """
+    rw = s.cfg.rewards
+    v_cmd = s.commands[:, 0]
+    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
+    moving = v_cmd >= s.cfg.commands.small_command_threshold
+    safe_cmd = torch.where(moving, v_cmd, torch.ones_like(v_cmd))
+    ratio = torch.abs(torch.minimum(p, safe_cmd) / safe_cmd)
+    gain = rw.goal_velocity_k_positive * (p > 0).float() + rw.goal_velocity_k_negative * (p < 0).float()
+    return gain * ratio * moving.float()
+
+
+@reward
+def yaw_tracking(s) -> torch.Tensor:
+    """Yaw-rate tracking, Table III "Yaw Angular Velocity": ``exp(−k · |ω_cmd − ω_z|)`` with k = yaw_tracking_k."""
+    err = torch.abs(s.commands[:, 2] - s.base_ang_vel[:, 2])
+    return torch.exp(-s.cfg.rewards.yaw_tracking_k * err)
+
+
+@reward
+def hip_position(s) -> torch.Tensor:
+    """Hip position penalty (paper eq. 6): ``W1 · r_GuidePos + W2 · r_NaturalPos``, returned positive.
+
+    With the hip angles ``q`` of FL, FR, RL, RR (``dof_pos[:, hip_dof_idx]``):
+
+    * GuidePos = (q_FL + q_FR)² + (q_RL + q_RR)² + (q_FL − q_RL)² + (q_FR − q_RR)²: the left and right hips of each
+      axle should sum to zero (mirror-symmetric abduction) and front and rear hips of each side should agree, so
+      the legs stay perpendicular to the ground while still allowing sidestepping. It does not pull the hips to
+      any particular angle (at the Go2 default, +0.1 left / −0.1 right, it is 0).
+    * NaturalPos = Σ over the 4 hips (q_default − q)². Eq. 6 writes ``|q_dof^default − q_dof|²`` without saying
+      which joints; since the term is "Hip Position", it is taken over the hip joints only here. Deviation of
+      all 12 joints is the separate ``dof_error`` term.
+
+    W1 = ``cfg.rewards.hip_guide_weight``, W2 = ``cfg.rewards.hip_natural_weight`` (both 0.5); the config scale
+    carries Table III's −0.5.
+    """
+    rw = s.cfg.rewards
+    q = s.dof_pos[:, s.hip_dof_idx]
+    fl, fr, rl, rr = q.unbind(dim=1)
+    guide = torch.square(fl + fr) + torch.square(rl + rr) + torch.square(fl - rl) + torch.square(fr - rr)
+    natural = torch.sum(torch.square(s.default_dof_pos[:, s.hip_dof_idx] - q), dim=1)
+    return rw.hip_guide_weight * guide + rw.hip_natural_weight * natural
+
+
+@reward
+def collision_links(s) -> torch.Tensor:
+    """Number of links in collision with obstacles (``collision_labels``, the c_t of the collision estimator).
+
+    This stands for the paper's ``r_collision = F_collision`` (eq. 7, the forces on each link): a count rather
+    than newtons keeps Table III's weight −10 on a sane scale (a hard knock can reach hundreds of newtons).
+    """
+    return s.collision_labels.float().sum(dim=1)
+
+
+# --------------------------------------------------------------------------- regularisation
+@reward
+def delta_torques(s) -> torch.Tensor:
+    """Σ (τ_t − τ_{t−1})² over the joints."""
+    return torch.sum(torch.square(s.torques - s.last_torques), dim=1)
+
+
+@reward
+def action_rate_norm(s) -> torch.Tensor:
+    """sqrt(Σ (a_t − a_{t−1})²): Table III's action rate uses the Euclidean norm (``action_rate`` is the square)."""
+    return torch.linalg.vector_norm(s.actions - s.last_actions, dim=1)
+
+
+@reward
+def dof_error(s) -> torch.Tensor:
+    """Σ (q − q_default)² over all joints."""
+    return torch.sum(torch.square(s.dof_pos - s.default_dof_pos), dim=1)
+
+
+@reward
+def feet_stumble(s) -> torch.Tensor:
+    """1 if any foot's horizontal contact force exceeds 4 × its vertical force (pushing against a riser), else 0.
+
+    ``feet_force`` is the world-frame total contact force on each foot; a foot with no contact (zero force) does
+    not count.
+    """
+    f = s.feet_force
+    horizontal = torch.linalg.vector_norm(f[..., :2], dim=-1)
+    vertical = torch.abs(f[..., 2])
+    return torch.any(horizontal > FEET_STUMBLE_RATIO * vertical, dim=1).float()

@@ -1,0 +1,4 @@
+from rsl_ext.algorithms.ppo_aux import PPOAux
+from rsl_ext.algorithms.schedules import schedule_value
+
+__all__ = ["PPOAux", "schedule_value"]

@@ -1,0 +1,123 @@
+"""PPO plus the teacher's supervised losses: BCE for the collision estimator, MSE for the velocity estimator, and
+ROA (regularized online adaptation) for the privileged estimator.
+
+rsl-rl's ``PPO.update`` has no hook for extra losses, so the auxiliary losses get their own pass over the same
+rollout (before PPO's pass, which clears the storage) with their own optimizer. With every coefficient at zero
+the pass is skipped and the update is exactly rsl-rl's PPO.
+
+The actor must expose ``get_latent(obs)`` filling ``actor.aux`` with ``collision_logits``, ``velocity``,
+``priv_latent`` (e_t) and ``priv_estimate`` (ê_t) — :class:`rsl_ext.models.TeacherModel` does.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from rsl_rl.algorithms import PPO
+
+from rsl_ext.algorithms.schedules import schedule_value, validate_schedule
+
+DEFAULT_AUX = {
+    "collision_coef": 1.0,  # BCE(ĉ_t, c_t)
+    "collision_pos_weight": 1.0,  # weight of the (rare) positive class in the BCE
+    "velocity_coef": 1.0,  # MSE(v̂_t, v_t)
+    "roa_estimator_coef": 1.0,  # ||ê_t - sg(e_t)||²: the estimator follows the encoder
+    "roa_regularizer": {"start": 0.0, "end": 1.0, "start_iter": 0, "end_iter": 2000},  # λ ||e_t - sg(ê_t)||²
+    "learning_rate": 1.0e-3,
+    "num_epochs": 1,
+    "num_mini_batches": 4,
+    "max_grad_norm": 1.0,
+    "collision_labels_group": "collision_labels",
+    "velocity_labels_group": "base_velocity",
+}
+
+
+class PPOAux(PPO):
+    """rsl-rl PPO with the auxiliary estimator losses (see module doc). ``aux_cfg`` overrides :data:`DEFAULT_AUX`."""
+
+    def __init__(self, actor, critic, storage, aux_cfg: dict | None = None, **ppo_kwargs) -> None:
+        super().__init__(actor, critic, storage, **ppo_kwargs)
+        unknown = sorted(set(aux_cfg or {}) - set(DEFAULT_AUX))
+        if unknown:
+            raise KeyError(f"unknown aux_cfg key(s) {unknown}; known: {sorted(DEFAULT_AUX)}")
+        self.aux_cfg = {**DEFAULT_AUX, **(aux_cfg or {})}
+        validate_schedule("roa_regularizer", self.aux_cfg["roa_regularizer"])
+        for k in ("collision_coef", "velocity_coef", "roa_estimator_coef"):
+            if float(self.aux_cfg[k]) < 0:
+                raise ValueError(f"aux_cfg.{k} must be non-negative, got {self.aux_cfg[k]}")
+        self.aux_optimizer = torch.optim.Adam(self.actor.parameters(), lr=float(self.aux_cfg["learning_rate"]))
+        self.update_count = 0
+        self.estimator_stats: dict[str, torch.Tensor] = {}
+
+    def _active(self, iteration: int) -> bool:
+        c = self.aux_cfg
+        return any(float(c[k]) > 0 for k in ("collision_coef", "velocity_coef", "roa_estimator_coef")) or (
+            schedule_value(c["roa_regularizer"], iteration) > 0
+        )
+
+    def update(self) -> dict[str, float]:
+        aux = self._aux_update() if self._active(self.update_count) else {}
+        loss = super().update()
+        self.update_count += 1
+        return {**loss, **aux}
+
+    def _aux_losses(self, obs) -> tuple[torch.Tensor, dict[str, torch.Tensor], dict[str, torch.Tensor]]:
+        c = self.aux_cfg
+        self.actor.get_latent(obs)
+        out = self.actor.aux
+        labels = obs[c["collision_labels_group"]].float()
+        pos_weight = torch.full_like(labels[0], float(c["collision_pos_weight"]))
+        bce = F.binary_cross_entropy_with_logits(out["collision_logits"], labels, pos_weight=pos_weight)
+        v_true = obs[c["velocity_labels_group"]]
+        mse = F.mse_loss(out["velocity"], v_true)
+        e, e_hat = out["priv_latent"], out["priv_estimate"]
+        roa_est = (e_hat - e.detach()).pow(2).sum(-1).mean()
+        roa_reg = (e - e_hat.detach()).pow(2).sum(-1).mean()
+        lam = schedule_value(c["roa_regularizer"], self.update_count)
+        total = (float(c["collision_coef"]) * bce + float(c["velocity_coef"]) * mse
+                 + float(c["roa_estimator_coef"]) * roa_est + lam * roa_reg)
+        with torch.no_grad():
+            pred = out["collision_logits"] > 0.0
+            truth = labels > 0.5
+            stats = {
+                "tp": (pred & truth).sum(0).float(), "fp": (pred & ~truth).sum(0).float(),
+                "fn": (~pred & truth).sum(0).float(), "vel_se": (out["velocity"] - v_true).pow(2).sum(0),
+                "roa_gap": (e_hat - e).norm(dim=-1).sum(), "n": torch.tensor(float(labels.shape[0])),
+            }
+        losses = {"collision_bce": bce, "velocity_mse": mse, "roa_estimator": roa_est, "roa_regularizer": roa_reg}
+        return total, losses, stats
+
+    def _aux_update(self) -> dict[str, float]:
+        c = self.aux_cfg
+        sums: dict[str, float] = {}
+        stats: dict[str, torch.Tensor] = {}
+        count = 0
+        for batch in self.storage.mini_batch_generator(int(c["num_mini_batches"]), int(c["num_epochs"])):
+            total, losses, batch_stats = self._aux_losses(batch.observations)
+            self.aux_optimizer.zero_grad()
+            total.backward()
+            if self.is_multi_gpu:
+                self.reduce_parameters()
+            torch.nn.utils.clip_grad_norm_(self.actor.parameters(), float(c["max_grad_norm"]))
+            self.aux_optimizer.step()
+            for k, v in losses.items():
+                sums[k] = sums.get(k, 0.0) + float(v.detach())
+            for k, v in batch_stats.items():
+                stats[k] = stats.get(k, 0.0) + v
+            count += 1
+        self.estimator_stats = stats
+        return {k: v / max(count, 1) for k, v in sums.items()}
+
+    def estimator_metrics(self) -> dict[str, torch.Tensor]:
+        """Per-link precision and recall (threshold 0.5), velocity RMSE per axis [label units], mean ROA gap
+        ||ê − e||, from the last auxiliary pass. Empty before the first pass."""
+        s = self.estimator_stats
+        if not s:
+            return {}
+        precision = s["tp"] / (s["tp"] + s["fp"]).clamp(min=1.0)
+        recall = s["tp"] / (s["tp"] + s["fn"]).clamp(min=1.0)
+        return {
+            "collision_precision": precision, "collision_recall": recall,
+            "collision_positives": s["tp"] + s["fn"],
+            "velocity_rmse": (s["vel_se"] / s["n"]).sqrt(), "roa_gap": s["roa_gap"] / s["n"],
+        }

@@ -1,0 +1,4 @@
+from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp
+from rsl_ext.models.teacher import TeacherModel
+
+__all__ = ["CollisionEstimator", "HistoryCNN", "TeacherModel", "mlp"]

@@ -1,0 +1,63 @@
+"""The paper's estimator and encoder networks (Table I), as plain torch modules.
+
+Every history input is (batch, steps, obs_dim), oldest step first.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn as nn
+from rsl_rl.modules import MLP
+
+
+def mlp(input_dim: int, output_dim: int, hidden_dims: list[int], activation: str = "elu") -> MLP:
+    """rsl-rl's MLP (linear layers with activations between them, a linear output)."""
+    return MLP(input_dim, output_dim, list(hidden_dims), activation)
+
+
+class HistoryCNN(nn.Module):
+    """Linear embedding of each step, 1-D convolutions over time, flatten, linear output.
+
+    Args:
+        obs_dim: Size of one step's observation.
+        steps: Number of history steps the network reads.
+        output_dim: Size of the output.
+        channels: Embedding / convolution channels.
+        kernels: Kernel size of each convolution (one layer per entry); each shortens the sequence by ``k - 1``.
+
+    Shape: (batch, steps, obs_dim) -> (batch, output_dim).
+    """
+
+    def __init__(self, obs_dim: int, steps: int, output_dim: int, channels: int = 32,
+                 kernels: tuple[int, ...] = (3, 3, 3)) -> None:
+        super().__init__()
+        length = steps - sum(k - 1 for k in kernels)
+        if length < 1:
+            raise ValueError(f"{steps} history steps are too few for convolutions with kernels {kernels}")
+        self.steps = steps
+        self.embed = nn.Sequential(nn.Linear(obs_dim, channels), nn.ELU())
+        layers: list[nn.Module] = []
+        for k in kernels:
+            layers += [nn.Conv1d(channels, channels, kernel_size=k), nn.ELU()]
+        self.convs = nn.Sequential(*layers)
+        self.head = nn.Linear(channels * length, output_dim)
+
+    def forward(self, history: torch.Tensor) -> torch.Tensor:
+        x = self.embed(history[:, -self.steps :])  # (b, steps, c)
+        x = self.convs(x.transpose(1, 2))  # (b, c, length)
+        return self.head(x.flatten(1))
+
+
+class CollisionEstimator(nn.Module):
+    """ĉ_t: per-link collision probability from the last 10 proprioceptive steps (linear, three 1-D convolutions over
+    time, linear, sigmoid). ``forward`` returns logits; train them with BCE-with-logits, read ``sigmoid`` at use.
+
+    Shape: (batch, steps, obs_dim) -> (batch, num_links).
+    """
+
+    def __init__(self, obs_dim: int, num_links: int, steps: int = 10, channels: int = 32) -> None:
+        super().__init__()
+        self.net = HistoryCNN(obs_dim, steps, num_links, channels, kernels=(3, 3, 3))
+
+    def forward(self, history: torch.Tensor) -> torch.Tensor:
+        return self.net(history)

@@ -1,0 +1,176 @@
+"""The paper's teacher actor (Table I): estimators and privileged encoders inside one rsl-rl model.
+
+Inputs (observation groups, in the order of the model's obs set): proprioception o_t (``policy``), its history
+(``history``, K steps, oldest first), the privileged physics g_t (``privileged``) and the collision domain h_t
+(``collision_domain``). The policy MLP [512, 256, 128] reads (o_t, p_t, ĉ_t, e_t, v̂_t):
+
+- p_t = collision-domain encoder MLP [256, 128, 64] (h_t),
+- ĉ_t = sigmoid(collision estimator (o_{t-9..t})), per link,
+- e_t = privileged encoder MLP [64, 32] (g_t); ê_t = privileged estimator (o_{t-4..t}) is trained towards it (ROA),
+- v̂_t = velocity estimator MLP [128, 64] (o_t).
+
+Estimates enter the policy detached: they are trained by their own supervised losses (``PPOAux``), so the policy
+learns to use the estimate it will have at deployment. Everything lives in this one module, so checkpoints, the
+observation normaliser and TorchScript/ONNX export cover the estimators.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import torch
+import torch.nn as nn
+from rsl_rl.models import MLPModel
+from rsl_rl.modules import EmpiricalNormalization
+from rsl_rl.utils import resolve_class
+from tensordict import TensorDict
+
+from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp
+
+
+class TeacherModel(MLPModel):
+    """Teacher actor. Extra keyword settings (all in the train config's ``actor`` group):
+
+    Args:
+        groups: Names of the (proprio, history, privileged, domain) observation groups.
+        num_links: Links the collision estimator predicts (default: size of the ``collision_labels`` group).
+        domain_encoder_dims, domain_latent_dim: hidden layers (Table I) and output size of the collision-domain encoder.
+        privileged_encoder_dims, privileged_latent_dim: hidden layers (Table I) and output size of the privileged encoder.
+        velocity_dims: hidden layers of the velocity estimator (output: 3).
+        collision_steps, privileged_steps: history steps read by the two 1-D CNN estimators.
+    """
+
+    def __init__(
+        self,
+        obs: TensorDict,
+        obs_groups: dict[str, list[str]],
+        obs_set: str,
+        output_dim: int,
+        hidden_dims: tuple[int, ...] | list[int] = (512, 256, 128),
+        activation: str = "elu",
+        obs_normalization: bool = True,
+        distribution_cfg: dict | None = None,
+        groups: tuple[str, str, str, str] = ("policy", "history", "privileged", "collision_domain"),
+        num_links: int | None = None,
+        domain_encoder_dims: tuple[int, ...] | list[int] = (256, 128, 64),
+        domain_latent_dim: int = 32,
+        privileged_encoder_dims: tuple[int, ...] | list[int] = (64, 32),
+        privileged_latent_dim: int = 8,
+        velocity_dims: tuple[int, ...] | list[int] = (128, 64),
+        collision_steps: int = 10,
+        privileged_steps: int = 5,
+    ) -> None:
+        nn.Module.__init__(self)
+        proprio, history, privileged, domain = groups
+        missing = [g for g in groups if g not in obs_groups[obs_set]]
+        if missing:
+            raise ValueError(f"TeacherModel: obs set {obs_set!r} lacks the groups {missing} (has {obs_groups[obs_set]})")
+        self.obs_groups = list(groups)
+        self.group_dims = [int(obs[g].shape[-1]) for g in groups]
+        self.obs_dim = sum(self.group_dims)
+        self.proprio_dim = self.group_dims[0]
+        if self.group_dims[1] % self.proprio_dim:
+            raise ValueError(f"history size {self.group_dims[1]} is not a multiple of the proprio size {self.proprio_dim}")
+        self.history_steps = self.group_dims[1] // self.proprio_dim
+        if max(collision_steps, privileged_steps) > self.history_steps:
+            raise ValueError(f"estimators need {max(collision_steps, privileged_steps)} history steps, "
+                             f"the history group has {self.history_steps}")
+        if num_links is None:
+            if "collision_labels" not in obs.keys():
+                raise ValueError("TeacherModel needs num_links or a 'collision_labels' observation group")
+            num_links = int(obs["collision_labels"].shape[-1])
+        self.num_links = num_links
+
+        self.obs_normalization = obs_normalization
+        self.obs_normalizer = EmpiricalNormalization(self.proprio_dim) if obs_normalization else nn.Identity()
+        self.domain_encoder = mlp(self.group_dims[3], domain_latent_dim, list(domain_encoder_dims), activation)
+        self.privileged_encoder = mlp(self.group_dims[2], privileged_latent_dim, list(privileged_encoder_dims),
+                                      activation)
+        self.privileged_estimator = HistoryCNN(self.proprio_dim, privileged_steps, privileged_latent_dim,
+                                               kernels=(2, 2))
+        self.collision_estimator = CollisionEstimator(self.proprio_dim, num_links, steps=collision_steps)
+        self.velocity_estimator = mlp(self.proprio_dim, 3, list(velocity_dims), activation)
+        self.latent_dim = self.proprio_dim + domain_latent_dim + num_links + privileged_latent_dim + 3
+
+        if distribution_cfg is not None:
+            dist_class, dist_cfg = resolve_class(distribution_cfg)
+            self.distribution = dist_class(output_dim, **dist_cfg)
+            mlp_output_dim = self.distribution.input_dim
+        else:
+            self.distribution = None
+            mlp_output_dim = output_dim
+        self.mlp = mlp(self.latent_dim, mlp_output_dim, list(hidden_dims), activation)
+        if self.distribution is not None:
+            self.distribution.init_mlp_weights(self.mlp)
+        self.aux: dict[str, torch.Tensor] = {}
+
+    # ------------------------------------------------------------------ inference
+    def _latent_parts(self, proprio, history, privileged, domain) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        o = self.obs_normalizer(proprio)
+        hist = self.obs_normalizer(history.reshape(history.shape[0], self.history_steps, self.proprio_dim))
+        p = self.domain_encoder(domain)
+        e = self.privileged_encoder(privileged)
+        logits = self.collision_estimator(hist)
+        v_hat = self.velocity_estimator(o)
+        e_hat = self.privileged_estimator(hist)
+        latent = torch.cat([o, p, torch.sigmoid(logits).detach(), e, v_hat.detach()], dim=-1)
+        return latent, {"collision_logits": logits, "velocity": v_hat, "priv_latent": e, "priv_estimate": e_hat}
+
+    def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
+        latent, self.aux = self._latent_parts(*(obs[g] for g in self.obs_groups))
+        return latent
+
+    def update_normalization(self, obs: TensorDict) -> None:
+        if self.obs_normalization:
+            self.obs_normalizer.update(obs[self.obs_groups[0]])  # type: ignore[operator]
+
+    def _get_latent_dim(self) -> int:
+        return self.latent_dim
+
+    # ------------------------------------------------------------------ export
+    def as_jit(self) -> nn.Module:
+        return _TeacherExport(self)
+
+    def as_onnx(self, verbose: bool) -> nn.Module:
+        return _TeacherExport(self)
+
+
+class _TeacherExport(nn.Module):
+    """Deterministic teacher on one flat input: the model's groups concatenated in order."""
+
+    is_recurrent: bool = False
+
+    def __init__(self, model: TeacherModel) -> None:
+        super().__init__()
+        for part in ("obs_normalizer", "domain_encoder", "privileged_encoder", "collision_estimator",
+                     "velocity_estimator", "mlp"):
+            setattr(self, part, copy.deepcopy(getattr(model, part)))
+        self.history_steps, self.proprio_dim = model.history_steps, model.proprio_dim
+        self.dims = list(model.group_dims)
+        self.input_size = model.obs_dim
+        self.deterministic_output = (
+            model.distribution.as_deterministic_output_module() if model.distribution is not None else nn.Identity()
+        )
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        a, b, c = self.dims[0], self.dims[0] + self.dims[1], self.dims[0] + self.dims[1] + self.dims[2]
+        o = self.obs_normalizer(x[:, :a])
+        hist = self.obs_normalizer(x[:, a:b].reshape(x.shape[0], self.history_steps, self.proprio_dim))
+        latent = torch.cat([o, self.domain_encoder(x[:, c:]), torch.sigmoid(self.collision_estimator(hist)),
+                            self.privileged_encoder(x[:, b:c]), self.velocity_estimator(o)], dim=-1)
+        return self.deterministic_output(self.mlp(latent))
+
+    @torch.jit.export
+    def reset(self) -> None:
+        pass
+
+    def get_dummy_inputs(self) -> tuple[torch.Tensor]:
+        return (torch.zeros(1, self.input_size),)
+
+    @property
+    def input_names(self) -> list[str]:
+        return ["obs"]
+
+    @property
+    def output_names(self) -> list[str]:
+        return ["actions"]

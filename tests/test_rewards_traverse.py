@@ -1,0 +1,338 @@
+"""Known-answer tests for the traverse reward terms (legged_traverse.envs.rewards_traverse) on fabricated state.
+
+The module registers its terms in the shared ``REWARDS`` registry on import. tests/test_rewards.py asserts that
+the registry holds exactly the base terms (and parametrises its purity test over it at collection time), so this
+file imports the module only inside a module-scoped fixture and afterwards puts the registry (and sys.modules)
+back as it found them; both files can then run in one pytest session.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import sys
+import types
+
+import pytest
+import torch
+
+import legged_traverse.envs as envs_pkg
+from legged_traverse.envs import rewards as base_rewards
+from legged_traverse.envs.go2.go2_flat_config import GO2_LINKS, Go2FlatCfg
+from legged_traverse.envs.rewards import REWARDS, reward
+from legged_traverse.utils.math import quat_from_angle_axis
+
+MODULE = "legged_traverse.envs.rewards_traverse"
+N, A, FEET, LINKS = 4, 12, 4, len(GO2_LINKS)
+LEGS = ("FL", "FR", "RL", "RR")
+JOINTS = [f"{leg}_{part}_joint" for leg in LEGS for part in ("hip", "thigh", "calf")]  # hips at 0, 3, 6, 9
+HIP_IDX = torch.tensor([0, 3, 6, 9])
+GO2_DEFAULT = torch.tensor([[Go2FlatCfg.init_state.default_joint_angles[j] for j in JOINTS]])  # (1, 12)
+
+BASE_TERMS = {
+    "tracking_lin_vel", "tracking_ang_vel", "feet_air_time", "lin_vel_z", "ang_vel_xy", "orientation",
+    "base_height", "torques", "dof_vel", "dof_acc", "action_rate", "collision", "termination", "dof_pos_limits",
+    "stand_still",
+}
+NEW_TERMS = {
+    "goal_velocity", "yaw_tracking", "hip_position", "collision_links", "delta_torques", "action_rate_norm",
+    "dof_error", "feet_stumble",
+}
+
+
+@pytest.fixture(scope="module")
+def rt():
+    """The rewards_traverse module; the registry and sys.modules are restored afterwards."""
+    was_imported = MODULE in sys.modules
+    before = dict(REWARDS)
+    module = importlib.import_module(MODULE)
+    added = set(REWARDS) - set(before)
+    yield types.SimpleNamespace(module=module, before=before, added=added, was_imported=was_imported)
+    if not was_imported:
+        for name in added:
+            REWARDS.pop(name, None)
+        sys.modules.pop(MODULE, None)
+        if hasattr(envs_pkg, "rewards_traverse"):
+            delattr(envs_pkg, "rewards_traverse")
+    assert set(REWARDS) == set(before)
+
+
+def make_cfg(**rewards_overrides) -> types.SimpleNamespace:
+    rewards = dict(
+        goal_velocity_k_positive=1.0,
+        goal_velocity_k_negative=-3.0,
+        yaw_tracking_k=4.0,
+        hip_guide_weight=0.5,
+        hip_natural_weight=0.5,
+    )
+    rewards.update(rewards_overrides)
+    return types.SimpleNamespace(
+        rewards=types.SimpleNamespace(**rewards),
+        commands=types.SimpleNamespace(small_command_threshold=0.1),
+    )
+
+
+def yaw_quat(yaw) -> torch.Tensor:
+    yaw = torch.as_tensor(yaw, dtype=torch.float32)
+    return quat_from_angle_axis(yaw, torch.tensor([0.0, 0.0, 1.0]).expand(*yaw.shape, 3))
+
+
+def make_state(n: int = N, cfg=None, **overrides) -> types.SimpleNamespace:
+    """A still, upright Go2 at its default pose, heading +x, with zero commands and no contacts."""
+    s = types.SimpleNamespace(
+        cfg=cfg if cfg is not None else make_cfg(),
+        commands=torch.zeros(n, 4),
+        base_quat=yaw_quat(torch.zeros(n)),
+        base_lin_vel=torch.zeros(n, 3),
+        base_ang_vel=torch.zeros(n, 3),
+        hip_dof_idx=HIP_IDX.clone(),
+        default_dof_pos=GO2_DEFAULT.clone(),
+        dof_pos=GO2_DEFAULT.repeat(n, 1),
+        torques=torch.zeros(n, A),
+        last_torques=torch.zeros(n, A),
+        actions=torch.zeros(n, A),
+        last_actions=torch.zeros(n, A),
+        collision_labels=torch.zeros(n, LINKS, dtype=torch.bool),
+        feet_force=torch.zeros(n, FEET, 3),
+    )
+    for k, v in overrides.items():
+        setattr(s, k, v)
+    return s
+
+
+def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
+    g = torch.Generator().manual_seed(seed)
+    r = lambda *shape: torch.randn(*shape, generator=g)  # noqa: E731
+    commands = r(n, 4)
+    commands[:, 0] = commands[:, 0].abs()  # include standing (< 0.1) and walking commands
+    commands[0, 0] = 0.0
+    return make_state(
+        n,
+        commands=commands,
+        base_quat=torch.nn.functional.normalize(r(n, 4), dim=1),
+        base_lin_vel=r(n, 3),
+        base_ang_vel=r(n, 3),
+        dof_pos=r(n, A),
+        default_dof_pos=r(1, A),
+        torques=r(n, A),
+        last_torques=r(n, A),
+        actions=r(n, A),
+        last_actions=r(n, A),
+        collision_labels=r(n, LINKS) > 0,
+        feet_force=r(n, FEET, 3) * 20,
+    )
+
+
+def close(actual: torch.Tensor, expected) -> None:
+    expected = torch.as_tensor(expected, dtype=actual.dtype)
+    assert actual.shape == expected.shape, (actual.shape, expected.shape)
+    torch.testing.assert_close(actual, expected, rtol=1e-5, atol=1e-6)
+
+
+# ============================================================================ registration
+def test_registers_exactly_the_new_terms_without_clobbering(rt):
+    if not rt.was_imported:
+        assert rt.added == NEW_TERMS
+    assert NEW_TERMS <= set(REWARDS)
+    assert BASE_TERMS <= set(REWARDS)
+    for name in BASE_TERMS:
+        assert REWARDS[name] is getattr(base_rewards, name), f"{name} was replaced"
+        assert REWARDS[name] is rt.before[name]
+    for name in NEW_TERMS:
+        assert REWARDS[name] is getattr(rt.module, name)
+        assert not hasattr(base_rewards, name)
+
+
+def test_registering_an_existing_name_still_raises(rt):
+    snapshot = dict(REWARDS)
+
+    def torques(s):  # noqa: ARG001
+        return torch.zeros(1)
+
+    def goal_velocity(s):  # noqa: ARG001
+        return torch.zeros(1)
+
+    for fn in (torques, goal_velocity):
+        with pytest.raises(ValueError, match="registered twice"):
+            reward(fn)
+    assert REWARDS == snapshot
+
+
+# ============================================================================ task terms
+def test_goal_velocity_known_answers(rt):
+    cmd = lambda v, heading=0.0: [v, 0.0, 0.0, heading]  # noqa: E731
+    cases = [
+        # (command, forward speed, yaw, expected)
+        (cmd(0.8), 0.8, 0.0, 1.0),  # at the commanded speed along the commanded heading: K+
+        (cmd(0.8), 1.2, 0.0, 1.0),  # faster: capped at K+
+        (cmd(0.8), 0.4, 0.0, 0.5),  # half speed: K+ * 0.5
+        (cmd(0.8), -0.4, 0.0, -1.5),  # backwards: K- * |p / v_cmd| = -3 * 0.5
+        (cmd(0.8), 0.8, math.radians(60), 0.5),  # yaw 60 deg off the heading: cos = 0.5
+        (cmd(0.8), 0.8, math.radians(-60), 0.5),  # symmetric in the sign of the heading error
+        (cmd(0.8), 0.8, math.radians(120), -1.5),  # facing away: projected backwards, K- * 0.5
+        (cmd(0.8, math.pi / 2), 0.8, math.pi / 2, 1.0),  # heading +y, facing +y
+        (cmd(0.8, 3.0), 0.8, -3.0, math.cos(2 * math.pi - 6.0)),  # error across ±pi: 0.283 rad, not 6 rad
+        (cmd(0.8), 0.0, 0.0, 0.0),  # not moving: p == 0 -> L = 0
+        (cmd(0.8), 0.8, math.pi / 2, 0.0),  # moving sideways to the heading: p = cos(90°)·v ≈ 0
+        (cmd(0.0), 0.5, 0.0, 0.0),  # standing command: no reward, no division by 0
+        (cmd(0.05), 0.5, 0.0, 0.0),  # below small_command_threshold: standing
+        (cmd(0.05), -0.5, 0.0, 0.0),  # ... no penalty either
+        (cmd(0.1), 0.05, 0.0, 0.5),  # at the threshold: evaluated
+    ]
+    n = len(cases)
+    lin = torch.zeros(n, 3)
+    lin[:, 0] = torch.tensor([c[1] for c in cases])
+    lin[:, 1] = 0.7  # lateral velocity is ignored
+    lin[:, 2] = -0.3
+    s = make_state(
+        n,
+        commands=torch.tensor([c[0] for c in cases]),
+        base_lin_vel=lin,
+        base_quat=yaw_quat(torch.tensor([c[2] for c in cases])),
+    )
+    r = REWARDS["goal_velocity"](s)
+    assert torch.isfinite(r).all()
+    close(r, [c[3] for c in cases])
+
+
+def test_goal_velocity_reads_the_gains_and_yaw_rate_is_ignored(rt):
+    s = make_state(
+        3,
+        cfg=make_cfg(goal_velocity_k_positive=2.0, goal_velocity_k_negative=-5.0),
+        commands=torch.tensor([[1.0, 0.0, 0.9, 0.0], [1.0, 0.0, -0.9, 0.0], [1.0, 0.0, 0.0, 0.0]]),
+        base_lin_vel=torch.tensor([[0.25, 0.0, 0.0], [-0.5, 0.0, 0.0], [3.0, 0.0, 0.0]]),
+        base_ang_vel=torch.tensor([[0.0, 0.0, 2.0], [1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]),
+    )
+    close(REWARDS["goal_velocity"](s), [2.0 * 0.25, -5.0 * 0.5, 2.0])
+
+
+def test_goal_velocity_uses_the_yaw_of_a_tilted_base(rt):
+    """Heading is the yaw of the body x-axis; pitch or roll alone does not change it."""
+    pitch = quat_from_angle_axis(torch.tensor([0.4]), torch.tensor([[0.0, 1.0, 0.0]]))
+    s = make_state(
+        1,
+        commands=torch.tensor([[0.5, 0.0, 0.0, 0.0]]),
+        base_lin_vel=torch.tensor([[0.5, 0.0, 0.0]]),
+        base_quat=pitch,
+    )
+    close(REWARDS["goal_velocity"](s), [1.0])
+
+
+def test_yaw_tracking(rt):
+    s = make_state(
+        commands=torch.tensor([[0.0, 0.0, 0.5, 0.0], [0.0, 0.0, 0.5, 0.0], [0.8, 0.0, -0.5, 1.0], [0.0] * 4]),
+        base_ang_vel=torch.tensor([[2.0, -1.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, -0.5]]),
+    )
+    close(REWARDS["yaw_tracking"](s), [1.0, math.exp(-4 * 0.5), math.exp(-4 * 0.5), math.exp(-4 * 0.5)])
+    s.cfg = make_cfg(yaw_tracking_k=2.0)
+    close(REWARDS["yaw_tracking"](s), [1.0, math.exp(-1.0), math.exp(-1.0), math.exp(-1.0)])
+
+
+def test_hip_position_zero_at_the_go2_default(rt):
+    hips = GO2_DEFAULT[0, HIP_IDX]
+    assert hips.tolist() == pytest.approx([0.1, -0.1, 0.1, -0.1])  # FL, FR, RL, RR: +left / -right
+    close(REWARDS["hip_position"](make_state()), [0.0] * N)
+
+
+def test_hip_position_known_values(rt):
+    def pose(fl, fr, rl, rr):
+        q = GO2_DEFAULT.clone()
+        q[0, HIP_IDX] = torch.tensor([fl, fr, rl, rr])
+        return q
+
+    dof = torch.cat([
+        pose(0.3, -0.1, 0.1, -0.1),  # FL +0.2: guide 0.2² (front axle) + 0.2² (left side) = 0.08; natural 0.04
+        pose(0.3, -0.3, 0.3, -0.3),  # wider symmetric stance: guide 0; natural 4 x 0.2² = 0.16
+        pose(0.3, 0.1, 0.3, 0.1),  # all hips +0.2 (leaning): guide 2 x 0.4² = 0.32; natural 0.16
+        GO2_DEFAULT.clone(),
+    ])
+    dof[3, [1, 2, 4, 11]] += torch.tensor([0.5, -0.4, 0.3, 0.2])  # thighs and calves do not count
+    s = make_state(dof_pos=dof)
+    close(REWARDS["hip_position"](s), [0.5 * 0.08 + 0.5 * 0.04, 0.5 * 0.16, 0.5 * 0.32 + 0.5 * 0.16, 0.0])
+    # the two weights are read from the config
+    s.cfg = make_cfg(hip_guide_weight=1.0, hip_natural_weight=0.0)
+    close(REWARDS["hip_position"](s), [0.08, 0.0, 0.32, 0.0])
+    s.cfg = make_cfg(hip_guide_weight=0.0, hip_natural_weight=2.0)
+    close(REWARDS["hip_position"](s), [0.08, 0.32, 0.32, 0.0])
+
+
+def test_hip_position_follows_hip_dof_idx(rt):
+    """Hips are picked by hip_dof_idx (FL, FR, RL, RR), wherever they sit in the joint vector."""
+    idx = torch.tensor([9, 0, 6, 3])  # a different joint layout
+    default = torch.zeros(1, A)
+    default[0, idx] = torch.tensor([0.1, -0.1, 0.1, -0.1])
+    dof = default.repeat(2, 1)
+    dof[1, 9] += 0.2  # FL +0.2 -> 0.5 * 0.08 + 0.5 * 0.04
+    s = make_state(2, hip_dof_idx=idx, default_dof_pos=default, dof_pos=dof)
+    close(REWARDS["hip_position"](s), [0.0, 0.06])
+
+
+def test_collision_links_counts_flagged_links(rt):
+    labels = torch.zeros(N, LINKS, dtype=torch.bool)
+    labels[1, 0] = True  # base
+    labels[2, [1, 5, 9, 13]] = True
+    labels[3] = True
+    r = REWARDS["collision_links"](make_state(collision_labels=labels))
+    assert r.dtype == torch.float32
+    close(r, [0.0, 1.0, 4.0, float(LINKS)])
+
+
+# ============================================================================ regularisation
+def test_delta_torques(rt):
+    tau, last = torch.zeros(N, A), torch.zeros(N, A)
+    tau[0] = last[0] = 5.0  # unchanged
+    tau[1, 0], last[1, 0] = 3.0, -1.0  # Δ = 4
+    tau[2, :2] = torch.tensor([1.0, 2.0])  # Δ = (1, 2)
+    last[3] = 0.5
+    close(REWARDS["delta_torques"](make_state(torques=tau, last_torques=last)), [0.0, 16.0, 5.0, A * 0.25])
+
+
+def test_action_rate_norm(rt):
+    a, la = torch.zeros(N, A), torch.zeros(N, A)
+    a[0] = la[0] = 1.0
+    a[1, 0], a[1, 5] = 3.0, -4.0  # norm 5 (the square would be 25)
+    a[2] = 0.5
+    la[3, 2] = 2.0
+    close(REWARDS["action_rate_norm"](make_state(actions=a, last_actions=la)), [0.0, 5.0, 0.5 * math.sqrt(A), 2.0])
+
+
+def test_dof_error_over_all_joints(rt):
+    dev = torch.zeros(N, A)
+    dev[1, 0] = 0.3  # a hip
+    dev[2, [1, 2, 10]] = torch.tensor([0.1, -0.2, 0.2])  # thigh and calves count too
+    dev[3] = -0.1
+    s = make_state(dof_pos=GO2_DEFAULT + dev)
+    close(REWARDS["dof_error"](s), [0.0, 0.09, 0.09, A * 0.01])
+
+
+def test_feet_stumble(rt):
+    f = torch.zeros(7, FEET, 3)
+    f[1, :] = torch.tensor([1.0, 2.0, 40.0])  # standing: mostly vertical
+    f[2, 2] = torch.tensor([30.0, 40.0, 10.0])  # one foot: |F_hor| = 50 > 4 x 10
+    f[3, 0] = torch.tensor([40.0, 0.0, 10.0])  # exactly 4 x: not a stumble
+    f[4, 3] = torch.tensor([0.0, -41.0, -10.0])  # sign of either component does not matter
+    f[5, :2] = torch.tensor([5.0, 0.0, 0.0])  # two feet against a wall with no vertical load: still 1
+    f[6, 1] = torch.tensor([-24.0, 7.0, 6.0])  # |F_hor| = 25 > 24
+    r = REWARDS["feet_stumble"](make_state(7, feet_force=f))
+    assert r.dtype == torch.float32
+    close(r, [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0])
+
+
+# ============================================================================ contract
+@pytest.mark.parametrize("name", sorted(NEW_TERMS))
+@pytest.mark.parametrize("seed", [0, 1])
+def test_new_terms_are_pure(rt, name, seed):
+    s = random_state(seed)
+    before = {k: v.clone() for k, v in vars(s).items() if isinstance(v, torch.Tensor)}
+    cfg_before = {k: dict(vars(v)) for k, v in vars(s.cfg).items()}
+    fn = REWARDS[name]
+    r = fn(s)
+    assert r.shape == (N,) and r.dtype == torch.float32 and torch.isfinite(r).all()
+    for k, v in before.items():
+        assert torch.equal(getattr(s, k), v), f"{name} mutated {k}"
+    assert {k: dict(vars(v)) for k, v in vars(s.cfg).items()} == cfg_before
+    # the result is a fresh tensor: editing it leaves the state alone
+    r.add_(123.0)
+    for k, v in before.items():
+        assert torch.equal(getattr(s, k), v), f"{name} returns a view of {k}"
+    torch.testing.assert_close(fn(s), r - 123.0)
