@@ -43,6 +43,8 @@ class Obstacle:
     test_range: list[float] = [0.0, 1.0]
     measures: str = ""
     harder_when_larger: bool = True  # a higher step is harder; a narrower gap (smaller value) is harder
+    length: float = 1.0  # [m] extent along x from the front edge
+    pass_margin: float = 0.45  # [m] how far past the far edge the base must get to count as through (body half)
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -74,6 +76,10 @@ class Obstacle:
                 )
         if self.num_boxes < 1:
             raise ValueError(f"obstacle {self.name!r}: num_boxes must be at least 1")
+
+    def goal_x(self, start_x: float) -> float:
+        """x the base must reach for the obstacle to count as traversed (evaluation's success criterion)."""
+        return start_x + self.length + self.pass_margin
 
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float) -> tuple[torch.Tensor, torch.Tensor]:
         """Geometry for ``n`` envs.

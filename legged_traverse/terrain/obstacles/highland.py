@@ -16,6 +16,10 @@ class Highland(Obstacle):
     length = 3.0  # [m] along x: long enough that the robot must climb, not jump over
     width = 3.0  # [m] along y: too wide to walk around
 
+    def goal_x(self, start_x: float) -> float:
+        """Traversed once the whole body is up on the platform."""
+        return start_x + 0.6
+
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
         h = value.clamp(min=1e-3)
         return stack_boxes((vec3(value, start_x + self.length / 2, 0.0, h / 2), vec3(value, self.length / 2, self.width / 2, h / 2)))

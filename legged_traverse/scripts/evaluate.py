@@ -1,0 +1,92 @@
+"""Success rate per obstacle type: ``python -m legged_traverse.scripts.evaluate --task go2_traverse [--load_run RUN]``.
+
+Every env gets one obstacle at a level drawn uniformly over the train (default) or test ranges of Table I, a
+forward command of ``--speed`` m/s along the obstacle, no noise and no pushes, and one episode of
+``--episode_s`` seconds. An env succeeds when its base passes the obstacle's goal line (past the far edge; on top
+of a highland) before it falls. Also reported: the mean displacement towards the goal line, as a fraction (the
+paper's "average displacement"). Prints JSON.
+"""
+
+from __future__ import annotations
+
+import json
+
+import torch
+
+import legged_traverse
+import legged_traverse.envs  # noqa: F401
+from legged_traverse.registry import task_registry
+from legged_traverse.scripts.play import configure_for_play
+from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
+from legged_traverse.utils.runner_factory import make_runner
+from legged_traverse.utils.runs import resolve_checkpoint
+
+
+@torch.inference_mode()
+def success_rates(env, policy, steps: int) -> dict:
+    """Roll out one episode per env; per obstacle type, the success rate and mean normalised displacement."""
+    course = env.course
+    start = float(env.cfg.obstacles.start_x)
+    goal = torch.tensor([o.goal_x(start) for o in course.obstacles], device=env.device)[course.type_idx]
+    x0 = env.base_pos[:, 0].clone()
+    best = x0.clone()
+    alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
+    passed = torch.zeros_like(alive)
+    obs = env.get_observations()
+    for _ in range(steps):
+        obs, _, dones, extras = env.step(policy(obs))
+        x = env.base_pos[:, 0]
+        best = torch.where(alive & ~dones, torch.maximum(best, x), best)
+        passed |= alive & ~dones & (x >= goal)
+        alive &= ~dones
+    frac = ((best - x0) / (goal - x0)).clamp(0.0, 1.0)
+    out = {}
+    for k, name in enumerate(course.names):
+        mine = course.type_idx == k
+        out[name] = {"success_rate": round(float(passed[mine].float().mean()), 4),
+                     "mean_displacement": round(float(frac[mine].mean()), 4), "envs": int(mine.sum())}
+    return out
+
+
+def evaluate(args) -> dict:
+    env_cfg, train_cfg = task_registry.make_cfgs(args.task)
+    apply_overrides(env_cfg, train_cfg, args)
+    configure_for_play(env_cfg)
+    if not hasattr(env_cfg, "obstacles"):
+        raise ValueError(f"task {args.task!r} has no obstacles to evaluate")
+    if args.speed <= 0.0:
+        raise ValueError(f"--speed must be positive, got {args.speed}")
+    env_cfg.obstacles.use_test_ranges = args.ranges == "test"
+    env_cfg.obstacles.curriculum = False
+    env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
+    env_cfg.commands.ranges.lin_vel_x = [args.speed, args.speed]
+    env_cfg.commands.resampling_time = args.episode_s + 1.0
+    env_cfg.env.episode_length_s = args.episode_s
+    device = default_device(args.device)
+    seed_everything(train_cfg.seed)
+    logs_root = args.logs_root or legged_traverse.LOGS_DIR
+    r = train_cfg.runner
+    path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
+    env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
+    runner = make_runner(env, train_cfg, log_dir=None, device=device)
+    runner.load(path, map_location=device)
+    policy = runner.get_inference_policy(device=device)
+    steps = int(args.episode_s / env.policy_dt) - 1
+    result = {"checkpoint": path, "ranges": args.ranges, "speed": args.speed, "num_envs": env.num_envs,
+              "per_type": success_rates(env, policy, steps)}
+    print(json.dumps(result))
+    return result
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    p = base_parser("Success rate per obstacle type.")
+    p.add_argument("--ranges", choices=("train", "test"), default="train")
+    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
+    p.add_argument("--episode_s", type=float, default=10.0)
+    p.set_defaults(task="go2_traverse", num_envs=256)
+    evaluate(p.parse_args(argv))
+
+
+if __name__ == "__main__":
+    main()

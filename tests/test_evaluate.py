@@ -1,0 +1,44 @@
+"""The success criterion of the evaluation: standing robots pass nothing; a robot put past the goal line passes."""
+
+from __future__ import annotations
+
+import torch
+
+import legged_traverse.envs  # noqa: F401
+from legged_traverse.registry import task_registry
+from legged_traverse.scripts.evaluate import success_rates
+
+
+def make_env(n: int = 8):
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = n
+    cfg.noise.add_noise = False
+    cfg.domain_rand.push_robots = False
+    cfg.obstacles.curriculum = False
+    return task_registry.make_env("go2_traverse", cfg, verbose=False)
+
+
+def test_standing_robots_pass_nothing():
+    env = make_env()
+    out = success_rates(env, lambda obs: torch.zeros(env.num_envs, env.num_actions), steps=10)
+    assert sum(v["envs"] for v in out.values()) == env.num_envs
+    assert all(v["success_rate"] == 0.0 and v["mean_displacement"] < 0.05 for v in out.values())
+
+
+def test_a_robot_beyond_the_goal_line_passes():
+    env = make_env()
+    highland = env.course.names.index("highland")
+    first = int((env.course.type_idx == highland).nonzero()[0])
+    goal = env.course.obstacles[highland].goal_x(float(env.cfg.obstacles.start_x))
+    height = float(env.course.centers[first, 0, 2] + env.course.halves[first, 0, 2])
+
+    def teleport_then_stand(obs):
+        if int(env.episode_length_buf[first]) == 0:  # first step: put robot `first` on the platform, past the line
+            env.sim.qpos[first, 0] = goal + 0.2
+            env.sim.qpos[first, 2] = height + 0.34
+        return torch.zeros(env.num_envs, env.num_actions)
+
+    out = success_rates(env, teleport_then_stand, steps=15)
+    n_highland = out["highland"]["envs"]
+    assert out["highland"]["success_rate"] == round(1.0 / n_highland, 4)
+    assert out["tunnel"]["success_rate"] == 0.0
