@@ -36,7 +36,11 @@ def _popen(script: str, *args: str, logs_root: Path) -> subprocess.Popen:
     env.pop("LEGGED_TRAVERSE_TRACEBACK", None)
     return subprocess.Popen(
         [sys.executable, script, *args, "--device", "cpu", "--logs_root", str(logs_root)],
-        cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
 
 
@@ -72,8 +76,9 @@ def one_line_error(p: subprocess.CompletedProcess) -> str:
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     logs = tmp_path_factory.mktemp("logs")
-    p = ok(cli("train.py", "--task", TASK, "--num_envs", "4", "--max_iterations", "2", "--run_name", "ci",
-               logs_root=logs))
+    p = ok(
+        cli("train.py", "--task", TASK, "--num_envs", "4", "--max_iterations", "2", "--run_name", "ci", logs_root=logs)
+    )
     runs = list_runs(str(logs / TASK))
     assert len(runs) == 1, runs
     return types.SimpleNamespace(logs=logs, run_dir=logs / TASK / runs[0], proc=p)
@@ -94,8 +99,21 @@ def played(trained):
 @pytest.fixture(scope="module")
 def resumed(trained, played):  # after play, so play's "latest run" is the trained one
     before = set(list_runs(str(trained.logs / TASK)))
-    p = ok(cli("train.py", "--task", TASK, "--num_envs", "4", "--max_iterations", "1", "--run_name", "ci",
-               "--resume", logs_root=trained.logs))
+    p = ok(
+        cli(
+            "train.py",
+            "--task",
+            TASK,
+            "--num_envs",
+            "4",
+            "--max_iterations",
+            "1",
+            "--run_name",
+            "ci",
+            "--resume",
+            logs_root=trained.logs,
+        )
+    )
     new = sorted(set(list_runs(str(trained.logs / TASK))) - before)
     assert len(new) == 1, new
     return types.SimpleNamespace(proc=p, run_dir=trained.logs / TASK / new[0])
@@ -177,8 +195,11 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
     "resume-missing-run": ("train.py", ["--resume", "--load_run", "nope"], "run 'nope' not found"),
     "missing-run": ("play.py", ["--load_run", "nope"], "run 'nope' not found"),
     "missing-checkpoint": ("play.py", ["--load_run", FAKE_RUN, "--checkpoint", "7"], "model_7.pt"),
-    "corrupt-checkpoint": ("play.py", ["--load_run", FAKE_RUN, "--checkpoint", "5", "--num_envs", "2",
-                                       "--steps", "2"], "corrupt"),
+    "corrupt-checkpoint": (
+        "play.py",
+        ["--load_run", FAKE_RUN, "--checkpoint", "5", "--num_envs", "2", "--steps", "2"],
+        "corrupt",
+    ),
 }
 
 

@@ -39,8 +39,7 @@ def test_show_course_writes_png_mesh_and_recording(tmp_path):
     from legged_traverse.scripts import show_course
 
     png, mesh, rrd = tmp_path / "c.png", tmp_path / "c.glb", tmp_path / "c.rrd"
-    show_course.main(["--levels", "0", "9", "--steps", "2", "--png", str(png), "--mesh", str(mesh),
-                      "--rrd", str(rrd)])
+    show_course.main(["--levels", "0", "9", "--steps", "2", "--png", str(png), "--mesh", str(mesh), "--rrd", str(rrd)])
     for f in (png, mesh, rrd):
         assert f.stat().st_size > 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

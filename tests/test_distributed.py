@@ -25,10 +25,30 @@ def test_two_cpu_ranks_stay_in_sync_and_resume_on_one(tmp_path):
     logs, dump = tmp_path / "logs", tmp_path / "dump"
     dump.mkdir()
     env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
-    cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node=2", "--master_addr=127.0.0.1",
-           f"--master_port={_free_port()}", str(ROOT / "tests" / "dist_driver.py"), "--task", "go2_flat",
-           "--num_envs", "4", "--max_iterations", "2", "--device", "cpu", "--distributed",
-           "--logs_root", str(logs), "--run_name", "dist", "--dump_dir", str(dump)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "torch.distributed.run",
+        "--nproc_per_node=2",
+        "--master_addr=127.0.0.1",
+        f"--master_port={_free_port()}",
+        str(ROOT / "tests" / "dist_driver.py"),
+        "--task",
+        "go2_flat",
+        "--num_envs",
+        "4",
+        "--max_iterations",
+        "2",
+        "--device",
+        "cpu",
+        "--distributed",
+        "--logs_root",
+        str(logs),
+        "--run_name",
+        "dist",
+        "--dump_dir",
+        str(dump),
+    ]
     out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     w0, w1 = torch.load(dump / "rank0.pt"), torch.load(dump / "rank1.pt")
@@ -45,8 +65,23 @@ def test_two_cpu_ranks_stay_in_sync_and_resume_on_one(tmp_path):
         torch.testing.assert_close(saved[k], w0[k], rtol=0, atol=1e-6)
 
     # resume the 2-rank run on one process
-    resume = [sys.executable, str(ROOT / "train.py"), "--task", "go2_flat", "--num_envs", "4", "--max_iterations", "1",
-              "--device", "cpu", "--logs_root", str(logs), "--resume", "--run_name", "single"]
+    resume = [
+        sys.executable,
+        str(ROOT / "train.py"),
+        "--task",
+        "go2_flat",
+        "--num_envs",
+        "4",
+        "--max_iterations",
+        "1",
+        "--device",
+        "cpu",
+        "--logs_root",
+        str(logs),
+        "--resume",
+        "--run_name",
+        "single",
+    ]
     out = subprocess.run(resume, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     assert "resuming from" in out.stdout and "model_1.pt" in out.stdout
@@ -54,8 +89,14 @@ def test_two_cpu_ranks_stay_in_sync_and_resume_on_one(tmp_path):
 
 def test_distributed_flag_without_torchrun_is_a_clear_error(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("RANK", "WORLD_SIZE", "LOCAL_RANK")}
-    out = subprocess.run([sys.executable, str(ROOT / "train.py"), "--distributed", "--device", "cpu",
-                          "--logs_root", str(tmp_path)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "train.py"), "--distributed", "--device", "cpu", "--logs_root", str(tmp_path)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode != 0
     lines = [ln for ln in out.stderr.splitlines() if ln.strip() and not ln.startswith("Warp CUDA warning")]
     assert len(lines) == 1 and lines[0].startswith("error:") and "torchrun" in lines[0]

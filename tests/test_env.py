@@ -91,7 +91,7 @@ def test_stands_under_pd_for_5_seconds():
         _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
         assert not dones.any()
         heights.append(env.base_pos[:, 2].clone())
-    h = torch.stack(heights[steps // 5:])  # after the drop from the spawn height has settled
+    h = torch.stack(heights[steps // 5 :])  # after the drop from the spawn height has settled
     assert float(h.min()) > 0.22 and float(h.max()) < 0.36
     assert float(env.projected_gravity[:, 2].max()) < -0.98
 

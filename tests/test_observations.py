@@ -50,14 +50,17 @@ def expected_policy_obs(s) -> torch.Tensor:
     """The go2 policy observation computed by hand from the config's scales."""
     sc = s.cfg.normalization.obs_scales
     assert (sc.lin_vel, sc.ang_vel, sc.dof_pos, sc.dof_vel) == (2.0, 0.25, 1.0, 0.05)
-    return torch.cat([
-        s.base_ang_vel * 0.25,
-        s.projected_gravity,
-        torch.stack([s.commands[:, 0] * 2.0, s.commands[:, 1] * 2.0, s.commands[:, 2] * 0.25], dim=1),
-        (s.dof_pos - s.default_dof_pos) * 1.0,
-        s.dof_vel * 0.05,
-        s.actions,
-    ], dim=1)
+    return torch.cat(
+        [
+            s.base_ang_vel * 0.25,
+            s.projected_gravity,
+            torch.stack([s.commands[:, 0] * 2.0, s.commands[:, 1] * 2.0, s.commands[:, 2] * 0.25], dim=1),
+            (s.dof_pos - s.default_dof_pos) * 1.0,
+            s.dof_vel * 0.05,
+            s.actions,
+        ],
+        dim=1,
+    )
 
 
 def test_policy_layout_and_size():
@@ -71,8 +74,12 @@ def test_policy_layout_and_size():
 def test_privileged_and_label_groups():
     s = make_state(n=2)
     priv = ObservationGroup("privileged", list(s.cfg.observations.privileged), s.cfg, noisy=False)
-    assert priv.layout(s) == [("friction", 0, 1), ("added_mass", 1, 2), ("com_displacement", 2, 5),
-                              ("motor_strength", 5, 17)]
+    assert priv.layout(s) == [
+        ("friction", 0, 1),
+        ("added_mass", 1, 2),
+        ("com_displacement", 2, 5),
+        ("motor_strength", 5, 17),
+    ]
     out = priv.compute(s)
     torch.testing.assert_close(out[:, 0], s.dr_friction)
     torch.testing.assert_close(out[:, 2:5], s.dr_com_displacement)

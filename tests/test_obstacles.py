@@ -14,9 +14,16 @@ from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Barrier, Crack, Hi
 
 
 def course_cfg(**kw):
-    base = dict(proportions={"highland": 1.0, "barrier": 1.0, "tunnel": 1.0, "crack": 1.0}, overrides={},
-                num_levels=10, max_init_level=0, use_test_ranges=False, start_x=1.0, curriculum=True,
-                travel_fraction_up=0.5)
+    base = dict(
+        proportions={"highland": 1.0, "barrier": 1.0, "tunnel": 1.0, "crack": 1.0},
+        overrides={},
+        num_levels=10,
+        max_init_level=0,
+        use_test_ranges=False,
+        start_x=1.0,
+        curriculum=True,
+        travel_fraction_up=0.5,
+    )
     base.update(kw)
     return types.SimpleNamespace(**base)
 

@@ -107,12 +107,14 @@ def test_feet_air_time():
     s = make_state(
         feet_air_time_at_touchdown=air,
         feet_first_contact=first,
-        commands=torch.tensor([
-            [0.5, 0.0, 0.0, 0.0],  # walking
-            [0.05, 0.05, 0.0, 0.0],  # |v| = 0.0707 < threshold: standing
-            [0.0, 0.0, 1.0, 0.0],  # turning on the spot: planar command zero
-            [0.0, -0.3, 0.0, 0.0],  # walking sideways
-        ]),
+        commands=torch.tensor(
+            [
+                [0.5, 0.0, 0.0, 0.0],  # walking
+                [0.05, 0.05, 0.0, 0.0],  # |v| = 0.0707 < threshold: standing
+                [0.0, 0.0, 1.0, 0.0],  # turning on the spot: planar command zero
+                [0.0, -0.3, 0.0, 0.0],  # walking sideways
+            ]
+        ),
     )
     expected_moving = (0.8 - target) + (0.3 - target)  # only touch-down feet count
     close(REWARDS["feet_air_time"](s), [expected_moving, 0.0, 0.0, expected_moving])
@@ -134,12 +136,14 @@ def test_ang_vel_xy():
 
 def test_orientation_upright_and_tilted():
     theta = 0.3
-    quats = torch.tensor([
-        [1.0, 0.0, 0.0, 0.0],  # upright
-        [math.cos(theta / 2), math.sin(theta / 2), 0.0, 0.0],  # roll by theta
-        [math.cos(theta / 2), 0.0, math.sin(theta / 2), 0.0],  # pitch by theta
-        [math.cos(0.7), 0.0, 0.0, math.sin(0.7)],  # pure yaw: still upright
-    ])
+    quats = torch.tensor(
+        [
+            [1.0, 0.0, 0.0, 0.0],  # upright
+            [math.cos(theta / 2), math.sin(theta / 2), 0.0, 0.0],  # roll by theta
+            [math.cos(theta / 2), 0.0, math.sin(theta / 2), 0.0],  # pitch by theta
+            [math.cos(0.7), 0.0, 0.0, math.sin(0.7)],  # pure yaw: still upright
+        ]
+    )
     s = make_state(projected_gravity=projected_gravity(quats))
     close(REWARDS["orientation"](s), [0.0, math.sin(theta) ** 2, math.sin(theta) ** 2, 0.0])
 
@@ -227,12 +231,14 @@ def test_stand_still_only_when_standing():
     dev = torch.zeros(N, A)
     dev[:, 0], dev[:, 4] = 0.2, -0.3
     s.dof_pos = s.default_dof_pos + dev
-    s.commands = torch.tensor([
-        [0.0, 0.0, 0.0, 0.0],  # standing
-        [0.5, 0.0, 0.0, 0.0],  # walking
-        [0.05, 0.0, 0.7, 0.0],  # below the small-command threshold: standing (yaw ignored)
-        [0.0, 0.2, 0.0, 0.0],  # walking sideways
-    ])
+    s.commands = torch.tensor(
+        [
+            [0.0, 0.0, 0.0, 0.0],  # standing
+            [0.5, 0.0, 0.0, 0.0],  # walking
+            [0.05, 0.0, 0.7, 0.0],  # below the small-command threshold: standing (yaw ignored)
+            [0.0, 0.2, 0.0, 0.0],  # walking sideways
+        ]
+    )
     close(REWARDS["stand_still"](s), [0.5, 0.0, 0.5, 0.0])
     # at the default pose there is nothing to penalise
     s.dof_pos = s.default_dof_pos.repeat(N, 1)
@@ -240,8 +246,20 @@ def test_stand_still_only_when_standing():
 
 
 KNOWN_ANSWER_TESTS = {
-    "tracking_lin_vel", "tracking_ang_vel", "feet_air_time", "lin_vel_z", "ang_vel_xy", "orientation",
-    "base_height", "torques", "dof_vel", "dof_acc", "action_rate", "collision", "termination", "dof_pos_limits",
+    "tracking_lin_vel",
+    "tracking_ang_vel",
+    "feet_air_time",
+    "lin_vel_z",
+    "ang_vel_xy",
+    "orientation",
+    "base_height",
+    "torques",
+    "dof_vel",
+    "dof_acc",
+    "action_rate",
+    "collision",
+    "termination",
+    "dof_pos_limits",
     "stand_still",
 }
 

@@ -30,13 +30,31 @@ HIP_IDX = torch.tensor([0, 3, 6, 9])
 GO2_DEFAULT = torch.tensor([[Go2FlatCfg.init_state.default_joint_angles[j] for j in JOINTS]])  # (1, 12)
 
 BASE_TERMS = {
-    "tracking_lin_vel", "tracking_ang_vel", "feet_air_time", "lin_vel_z", "ang_vel_xy", "orientation",
-    "base_height", "torques", "dof_vel", "dof_acc", "action_rate", "collision", "termination", "dof_pos_limits",
+    "tracking_lin_vel",
+    "tracking_ang_vel",
+    "feet_air_time",
+    "lin_vel_z",
+    "ang_vel_xy",
+    "orientation",
+    "base_height",
+    "torques",
+    "dof_vel",
+    "dof_acc",
+    "action_rate",
+    "collision",
+    "termination",
+    "dof_pos_limits",
     "stand_still",
 }
 NEW_TERMS = {
-    "goal_velocity", "yaw_tracking", "hip_position", "collision_links", "delta_torques", "action_rate_norm",
-    "dof_error", "feet_stumble",
+    "goal_velocity",
+    "yaw_tracking",
+    "hip_position",
+    "collision_links",
+    "delta_torques",
+    "action_rate_norm",
+    "dof_error",
+    "feet_stumble",
 }
 
 
@@ -240,12 +258,14 @@ def test_hip_position_known_values(rt):
         q[0, HIP_IDX] = torch.tensor([fl, fr, rl, rr])
         return q
 
-    dof = torch.cat([
-        pose(0.3, -0.1, 0.1, -0.1),  # FL +0.2: guide 0.2² (front axle) + 0.2² (left side) = 0.08; natural 0.04
-        pose(0.3, -0.3, 0.3, -0.3),  # wider symmetric stance: guide 0; natural 4 x 0.2² = 0.16
-        pose(0.3, 0.1, 0.3, 0.1),  # all hips +0.2 (leaning): guide 2 x 0.4² = 0.32; natural 0.16
-        GO2_DEFAULT.clone(),
-    ])
+    dof = torch.cat(
+        [
+            pose(0.3, -0.1, 0.1, -0.1),  # FL +0.2: guide 0.2² (front axle) + 0.2² (left side) = 0.08; natural 0.04
+            pose(0.3, -0.3, 0.3, -0.3),  # wider symmetric stance: guide 0; natural 4 x 0.2² = 0.16
+            pose(0.3, 0.1, 0.3, 0.1),  # all hips +0.2 (leaning): guide 2 x 0.4² = 0.32; natural 0.16
+            GO2_DEFAULT.clone(),
+        ]
+    )
     dof[3, [1, 2, 4, 11]] += torch.tensor([0.5, -0.4, 0.3, 0.2])  # thighs and calves do not count
     s = make_state(dof_pos=dof)
     close(REWARDS["hip_position"](s), [0.5 * 0.08 + 0.5 * 0.04, 0.5 * 0.16, 0.5 * 0.32 + 0.5 * 0.16, 0.0])

@@ -34,11 +34,17 @@ class DummyEnv(VecEnv):
         n = self.num_envs
         hist = torch.randn(n, K, D, generator=self.g)
         o = hist[:, -1]
-        return TensorDict({
-            "policy": o, "history": hist.flatten(1), "privileged": torch.randn(n, G, generator=self.g),
-            "collision_domain": (torch.rand(n, H, generator=self.g) > 0.8).float(),
-            "collision_labels": (o[:, :L] > 0).float(), "base_velocity": o @ self.w,
-        }, batch_size=[n])
+        return TensorDict(
+            {
+                "policy": o,
+                "history": hist.flatten(1),
+                "privileged": torch.randn(n, G, generator=self.g),
+                "collision_domain": (torch.rand(n, H, generator=self.g) > 0.8).float(),
+                "collision_labels": (o[:, :L] > 0).float(),
+                "base_velocity": o @ self.w,
+            },
+            batch_size=[n],
+        )
 
     def get_observations(self) -> TensorDict:
         return self.obs
@@ -53,19 +59,35 @@ class DummyEnv(VecEnv):
 
 
 def train_cfg(algorithm: str = "rsl_ext.algorithms.ppo_aux:PPOAux", aux: dict | None = None, **actor_kw) -> dict:
-    actor = {"class_name": "rsl_ext.models.teacher:TeacherModel", "hidden_dims": [64, 64], "activation": "elu",
-             "obs_normalization": True,
-             "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
-             **actor_kw}
-    alg = {"class_name": algorithm, "learning_rate": 1e-3, "num_learning_epochs": 2, "num_mini_batches": 2,
-           "schedule": "fixed"}
+    actor = {
+        "class_name": "rsl_ext.models.teacher:TeacherModel",
+        "hidden_dims": [64, 64],
+        "activation": "elu",
+        "obs_normalization": True,
+        "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
+        **actor_kw,
+    }
+    alg = {
+        "class_name": algorithm,
+        "learning_rate": 1e-3,
+        "num_learning_epochs": 2,
+        "num_mini_batches": 2,
+        "schedule": "fixed",
+    }
     if aux is not None:
         alg["aux_cfg"] = aux
-    return {"num_steps_per_env": 8, "save_interval": 100, "check_for_nan": True,
-            "obs_groups": {"actor": ["policy", "history", "privileged", "collision_domain"],
-                           "critic": ["policy", "privileged", "base_velocity"]},
-            "algorithm": alg, "actor": actor,
-            "critic": {"class_name": "MLPModel", "hidden_dims": [64], "activation": "elu", "obs_normalization": True}}
+    return {
+        "num_steps_per_env": 8,
+        "save_interval": 100,
+        "check_for_nan": True,
+        "obs_groups": {
+            "actor": ["policy", "history", "privileged", "collision_domain"],
+            "critic": ["policy", "privileged", "base_velocity"],
+        },
+        "algorithm": alg,
+        "actor": actor,
+        "critic": {"class_name": "MLPModel", "hidden_dims": [64], "activation": "elu", "obs_normalization": True},
+    }
 
 
 ZERO = {"collision_coef": 0.0, "velocity_coef": 0.0, "roa_estimator_coef": 0.0, "roa_regularizer": 0.0}
@@ -123,8 +145,14 @@ def test_checkpoint_and_export_cover_the_estimators(tmp_path):
     path = str(tmp_path / "model_1.pt")
     runner.save(path)
     keys = torch.load(path, weights_only=False)["actor_state_dict"].keys()
-    for part in ("collision_estimator", "velocity_estimator", "privileged_estimator", "privileged_encoder",
-                 "domain_encoder", "obs_normalizer"):
+    for part in (
+        "collision_estimator",
+        "velocity_estimator",
+        "privileged_estimator",
+        "privileged_encoder",
+        "domain_encoder",
+        "obs_normalizer",
+    ):
         assert any(k.startswith(part) for k in keys), part
     other = run(train_cfg(), 0, seed=1)
     other.load(path)
@@ -158,8 +186,13 @@ def test_teacher_runner_logs_estimators(tmp_path):
     ea = EventAccumulator(str(tmp_path))
     ea.Reload()
     tags = set(ea.Tags()["scalars"])
-    assert {"Estimator/collision_precision_mean", "Estimator/collision_recall_mean", "Estimator/velocity_rmse_x",
-            "Estimator/roa_gap", "Estimator/collision_recall/link0"} <= tags
+    assert {
+        "Estimator/collision_precision_mean",
+        "Estimator/collision_recall_mean",
+        "Estimator/velocity_rmse_x",
+        "Estimator/roa_gap",
+        "Estimator/collision_recall/link0",
+    } <= tags
 
 
 def test_schedules_are_named_and_checked():

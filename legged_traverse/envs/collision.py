@@ -28,7 +28,9 @@ def grid_offsets(size: tuple[float, float, float], resolution: float, device=Non
                 f"collision_domain.resolution {resolution} does not divide the box {tuple(size)} (extent {extent})"
             )
         counts.append(int(round(n)))
-    axes = [(torch.arange(n, dtype=torch.float, device=device) + 0.5) * resolution - e / 2 for n, e in zip(counts, size)]
+    axes = [
+        (torch.arange(n, dtype=torch.float, device=device) + 0.5) * resolution - e / 2 for n, e in zip(counts, size)
+    ]
     z, y, x = torch.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
     return torch.stack([x.flatten(), y.flatten(), z.flatten()], dim=1)
 

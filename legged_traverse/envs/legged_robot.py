@@ -85,7 +85,9 @@ class LeggedRobot(VecEnv):
         if self.cfg.control.decimation < 1:
             raise ValueError(f"control.decimation must be at least 1, got {self.cfg.control.decimation}")
         if int(getattr(self.cfg.observations, "history_length", 0)) < 0:
-            raise ValueError(f"observations.history_length must be non-negative, got {self.cfg.observations.history_length}")
+            raise ValueError(
+                f"observations.history_length must be non-negative, got {self.cfg.observations.history_length}"
+            )
 
     def batched_fields(self) -> tuple[str, ...]:
         """Model fields that get one copy per world. Subclasses add theirs (e.g. obstacle geometry)."""
@@ -129,8 +131,9 @@ class LeggedRobot(VecEnv):
         self.link_names = links
 
         def select(patterns: list[str]) -> torch.Tensor:
-            return torch.tensor([i for i, n in enumerate(links) if any(p in n for p in patterns)], device=dev,
-                                dtype=torch.long)
+            return torch.tensor(
+                [i for i, n in enumerate(links) if any(p in n for p in patterns)], device=dev, dtype=torch.long
+            )
 
         self.feet_idx = torch.tensor([links.index(f) for f in c.asset.foot_bodies], device=dev, dtype=torch.long)
         hips = list(getattr(c.asset, "hip_joints", []))
@@ -184,7 +187,9 @@ class LeggedRobot(VecEnv):
             raise KeyError("observations.history_length needs a 'policy' group to stack")
         self.history = None  # (num_envs, history_length, policy_dim), filled on first use
         self.history_fresh = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
-        return {name: ObservationGroup(name, list(terms), self.cfg, noisy=name in noisy) for name, terms in spec.items()}
+        return {
+            name: ObservationGroup(name, list(terms), self.cfg, noisy=name in noisy) for name, terms in spec.items()
+        }
 
     # ================================================================== VecEnv
     def get_observations(self) -> TensorDict:
@@ -343,8 +348,9 @@ class LeggedRobot(VecEnv):
         qpos = torch.zeros(k, self.sim.qpos.shape[1], device=self.device)
         qpos[:, :7] = self.init_qpos_root
         lo, hi = init.dof_pos_reset_scale
-        qpos[:, self.qpos_idx] = self.default_dof_pos * (lo + (hi - lo) * torch.rand(k, self.num_actions,
-                                                                                      device=self.device))
+        qpos[:, self.qpos_idx] = self.default_dof_pos * (
+            lo + (hi - lo) * torch.rand(k, self.num_actions, device=self.device)
+        )
         qvel = torch.zeros(k, self.sim.qvel.shape[1], device=self.device)
         qvel[:, 0:6] = (2.0 * torch.rand(k, 6, device=self.device) - 1.0) * init.base_vel_reset
         self.sim.qpos[env_ids] = qpos

@@ -76,11 +76,13 @@ class ObservationGroup:
         self.clip = float(cfg.normalization.clip_observations)
         scales = cfg.normalization.obs_scales
         noise = cfg.noise.noise_scales
-        self._scale = {t: float(getattr(scales, OBS_TERMS[t].scale_key, 1.0)) if OBS_TERMS[t].scale_key else 1.0
-                       for t in terms}
+        self._scale = {
+            t: float(getattr(scales, OBS_TERMS[t].scale_key, 1.0)) if OBS_TERMS[t].scale_key else 1.0 for t in terms
+        }
         self._noise = {
             t: float(getattr(noise, OBS_TERMS[t].noise_key, 0.0)) * float(cfg.noise.noise_level)
-            if OBS_TERMS[t].noise_key and self.noisy else 0.0
+            if OBS_TERMS[t].noise_key and self.noisy
+            else 0.0
             for t in terms
         }
 

@@ -46,14 +46,22 @@ class RerunRecorder:
         self.link_names = list(env.link_names)
         self.link_body_ids = torch.tensor([m.body(n).id for n in self.link_names], dtype=torch.long)
         self.legs = sorted({n.split("_")[0] for n in self.link_names if "_" in n})
-        self.chain_idx = [[self.link_names.index("base")] + [self.link_names.index(f"{leg}_{p}") for p in _LEG_CHAIN]
-                          for leg in self.legs]
+        self.chain_idx = [
+            [self.link_names.index("base")] + [self.link_names.index(f"{leg}_{p}") for p in _LEG_CHAIN]
+            for leg in self.legs
+        ]
         trunk = m.geom("base_trunk").id if "base_trunk" in {m.geom(i).name for i in range(m.ngeom)} else None
         self.trunk_half = m.geom_size[trunk].tolist() if trunk is not None else [0.19, 0.05, 0.06]
         self.offsets = np.stack([np.array([0.0, ENV_SPACING * i, 0.0]) for i in range(self.n)])
-        self.rec.log("world/ground", rr.Boxes3D(centers=[[2.0, ENV_SPACING * (self.n - 1) / 2, -0.005]],
-                                                half_sizes=[[4.5, ENV_SPACING * self.n / 2 + 0.5, 0.005]],
-                                                colors=[[120, 120, 120]]), static=True)
+        self.rec.log(
+            "world/ground",
+            rr.Boxes3D(
+                centers=[[2.0, ENV_SPACING * (self.n - 1) / 2, -0.005]],
+                half_sizes=[[4.5, ENV_SPACING * self.n / 2 + 0.5, 0.005]],
+                colors=[[120, 120, 120]],
+            ),
+            static=True,
+        )
 
     def _log_obstacles(self, env, step: int) -> None:
         """Obstacle meshes of envs that are new or were reset since the last step (geometry changes on reset)."""
@@ -68,9 +76,15 @@ class RerunRecorder:
             name = course.names[int(course.type_idx[i])]
             label = f"{name} {float(course.difficulty()[i]):.2f} m (level {int(course.level[i])})"
             if len(mesh.vertices):
-                self.rec.log(f"world/env{i}/obstacle", self.rr.Mesh3D(
-                    vertex_positions=mesh.vertices, triangle_indices=mesh.faces,
-                    vertex_normals=mesh.vertex_normals, albedo_factor=[150, 120, 90]))
+                self.rec.log(
+                    f"world/env{i}/obstacle",
+                    self.rr.Mesh3D(
+                        vertex_positions=mesh.vertices,
+                        triangle_indices=mesh.faces,
+                        vertex_normals=mesh.vertex_normals,
+                        albedo_factor=[150, 120, 90],
+                    ),
+                )
             self.rec.log(f"world/env{i}/obstacle_label", self.rr.TextDocument(label))
 
     def _log_collisions(self, env, xpos: np.ndarray) -> None:
@@ -83,16 +97,30 @@ class RerunRecorder:
         off = env.domain_offsets.cpu()
         c, s = torch.cos(yaw).unsqueeze(1), torch.sin(yaw).unsqueeze(1)
         base = env.base_pos[: self.n].cpu()
-        pts = torch.stack([base[:, 0:1] + c * off[:, 0] - s * off[:, 1], base[:, 1:2] + s * off[:, 0] + c * off[:, 1],
-                           base[:, 2:3] + off[:, 2].unsqueeze(0).expand(self.n, -1)], dim=-1).numpy()
+        pts = torch.stack(
+            [
+                base[:, 0:1] + c * off[:, 0] - s * off[:, 1],
+                base[:, 1:2] + s * off[:, 0] + c * off[:, 1],
+                base[:, 2:3] + off[:, 2].unsqueeze(0).expand(self.n, -1),
+            ],
+            dim=-1,
+        ).numpy()
         occupied = env.collision_domain[: self.n].cpu().numpy()
         labels = env.collision_labels[: self.n].cpu().numpy()
         for i in range(self.n):
-            self.rec.log(f"world/env{i}/collision_domain", self.rr.Points3D(
-                pts[i][occupied[i]] + self.offsets[i], radii=0.012, colors=[[250, 200, 30]]))
-            self.rec.log(f"world/env{i}/colliding_links", self.rr.Points3D(
-                xpos[i][labels[i]], radii=0.04, colors=[[255, 0, 200]],
-                labels=[n for n, hit in zip(self.link_names, labels[i]) if hit]))
+            self.rec.log(
+                f"world/env{i}/collision_domain",
+                self.rr.Points3D(pts[i][occupied[i]] + self.offsets[i], radii=0.012, colors=[[250, 200, 30]]),
+            )
+            self.rec.log(
+                f"world/env{i}/colliding_links",
+                self.rr.Points3D(
+                    xpos[i][labels[i]],
+                    radii=0.04,
+                    colors=[[255, 0, 200]],
+                    labels=[n for n, hit in zip(self.link_names, labels[i]) if hit],
+                ),
+            )
 
     def log_step(self, env, step: int) -> None:
         """Log the state of the recorded envs after ``env.step``."""
@@ -111,12 +139,18 @@ class RerunRecorder:
             self.rec.log(f"{base}/links", rr.Points3D(xpos[i], radii=0.015, labels=self.link_names, show_labels=False))
             self.rec.log(f"{base}/skeleton", rr.LineStrips3D([xpos[i][c] for c in self.chain_idx], radii=0.008))
             w, x, y, z = quat[i].tolist()
-            self.rec.log(f"{base}/trunk", rr.Boxes3D(centers=[xpos[i][0]], half_sizes=[self.trunk_half],
-                                                     quaternions=[rr.Quaternion(xyzw=[x, y, z, w])]))
-            self.rec.log(f"{base}/command", rr.Arrows3D(origins=[xpos[i][0]], vectors=[cmd_world[i]],
-                                                        colors=[[40, 160, 255]]))
-            self.rec.log(f"{base}/velocity", rr.Arrows3D(origins=[xpos[i][0]], vectors=[vel_world[i]],
-                                                         colors=[[255, 160, 40]]))
+            self.rec.log(
+                f"{base}/trunk",
+                rr.Boxes3D(
+                    centers=[xpos[i][0]], half_sizes=[self.trunk_half], quaternions=[rr.Quaternion(xyzw=[x, y, z, w])]
+                ),
+            )
+            self.rec.log(
+                f"{base}/command", rr.Arrows3D(origins=[xpos[i][0]], vectors=[cmd_world[i]], colors=[[40, 160, 255]])
+            )
+            self.rec.log(
+                f"{base}/velocity", rr.Arrows3D(origins=[xpos[i][0]], vectors=[vel_world[i]], colors=[[255, 160, 40]])
+            )
             hit = xpos[i][contact[i]]
             self.rec.log(f"{base}/contacts", rr.Points3D(hit, radii=0.03, colors=[[230, 40, 40]]))
             err = float(torch.norm(env.commands[i, :2] - env.base_lin_vel[i, :2]))

@@ -64,8 +64,12 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
 
     card = torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu"
     return {
-        "task": task, "num_envs": num_envs, "device": device, "card": card,
-        "decimation": env.sim.options.decimation, "cuda_graph": env.sim.use_graph,
+        "task": task,
+        "num_envs": num_envs,
+        "device": device,
+        "card": card,
+        "decimation": env.sim.options.decimation,
+        "cuda_graph": env.sim.use_graph,
         "setup_s": round(setup_s, 2),
         "physics_steps_per_s": round(physics),
         "env_steps_per_s_stepping": round(stepping),
@@ -82,8 +86,9 @@ def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
     from legged_traverse.utils.math import yaw_from_quat
 
     def once():
-        return occupancy(env.base_pos, yaw_from_quat(env.base_quat), env.domain_offsets, env.course.centers,
-                         env.course.halves)
+        return occupancy(
+            env.base_pos, yaw_from_quat(env.base_quat), env.domain_offsets, env.course.centers, env.course.halves
+        )
 
     once()
     _sync(device)

@@ -79,16 +79,20 @@ def _stand(sim: WarpSim, m: mujoco.MjModel, xy: torch.Tensor | None) -> None:
 
 def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
     cfg, _ = task_registry.make_cfgs("go2_traverse")
-    out = {"num_envs": num_envs, "device": device,
-           "card": torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu"}
+    out = {
+        "num_envs": num_envs,
+        "device": device,
+        "card": torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu",
+    }
 
     # slots: the go2_traverse scene and its own course code
     from legged_traverse.terrain.course import ObstacleCourse
 
     scene = build_scene(cfg.asset.file, GO2_LINKS, 0.005, 4, 8, obstacle_slots=2)
     fields = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
-    sim = WarpSim(scene.model, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320,
-                                          batched_fields=fields))
+    sim = WarpSim(
+        scene.model, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320, batched_fields=fields)
+    )
     oc = types.SimpleNamespace(**{k: v for k, v in vars(cfg.obstacles).items()})
     course = ObstacleCourse(oc, num_envs, device)
     slots = torch.tensor(scene.slot_geoms, device=device)

@@ -43,8 +43,11 @@ def success_rates(env, policy, steps: int) -> dict:
     out = {}
     for k, name in enumerate(course.names):
         mine = course.type_idx == k
-        out[name] = {"success_rate": round(float(passed[mine].float().mean()), 4),
-                     "mean_displacement": round(float(frac[mine].mean()), 4), "envs": int(mine.sum())}
+        out[name] = {
+            "success_rate": round(float(passed[mine].float().mean()), 4),
+            "mean_displacement": round(float(frac[mine].mean()), 4),
+            "envs": int(mine.sum()),
+        }
     return out
 
 
@@ -72,8 +75,13 @@ def evaluate(args) -> dict:
     runner.load(path, map_location=device)
     policy = runner.get_inference_policy(device=device)
     steps = int(args.episode_s / env.policy_dt) - 1
-    result = {"checkpoint": path, "ranges": args.ranges, "speed": args.speed, "num_envs": env.num_envs,
-              "per_type": success_rates(env, policy, steps)}
+    result = {
+        "checkpoint": path,
+        "ranges": args.ranges,
+        "speed": args.speed,
+        "num_envs": env.num_envs,
+        "per_type": success_rates(env, policy, steps),
+    }
     print(json.dumps(result))
     return result
 

@@ -62,8 +62,12 @@ def play(args) -> dict:
     seed_everything(train_cfg.seed)
     logs_root = args.logs_root or legged_traverse.LOGS_DIR
     r = train_cfg.runner
-    path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run if r.load_run is not None else -1,
-                              r.checkpoint if r.checkpoint is not None else -1)
+    path = resolve_checkpoint(
+        logs_root,
+        r.experiment_name,
+        r.load_run if r.load_run is not None else -1,
+        r.checkpoint if r.checkpoint is not None else -1,
+    )
 
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
     runner = make_runner(env, train_cfg, log_dir=None, device=device)

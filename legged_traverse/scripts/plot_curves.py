@@ -1,4 +1,7 @@
-"""Plot training curves from a run's TensorBoard events: ``python -m legged_traverse.scripts.plot_curves RUN_DIR OUT.png``."""
+"""Plot training curves from a run's TensorBoard events.
+
+``python -m legged_traverse.scripts.plot_curves RUN_DIR OUT.png``
+"""
 
 from __future__ import annotations
 

@@ -60,8 +60,14 @@ def render_png(env, info, path: str) -> None:
         ax = fig.add_subplot(len(types), cols, k + 1, projection="3d")
         mesh = boxes_mesh(env.course.centers[k].cpu().numpy(), env.course.halves[k].cpu().numpy())
         if len(mesh.vertices):
-            ax.add_collection3d(Poly3DCollection(mesh.vertices[mesh.faces], facecolor=(0.65, 0.5, 0.35, 0.55),
-                                                 edgecolor=(0.3, 0.2, 0.1, 0.4), linewidth=0.3))
+            ax.add_collection3d(
+                Poly3DCollection(
+                    mesh.vertices[mesh.faces],
+                    facecolor=(0.65, 0.5, 0.35, 0.55),
+                    edgecolor=(0.3, 0.2, 0.1, 0.4),
+                    linewidth=0.3,
+                )
+            )
         base = env.base_pos[k].cpu().numpy()
         robot = boxes_mesh(base[None], trunk[None])
         ax.add_collection3d(Poly3DCollection(robot.vertices[robot.faces], facecolor=(0.2, 0.4, 0.9, 0.8)))

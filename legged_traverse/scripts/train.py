@@ -40,8 +40,9 @@ def train(args):
     if ranks.is_main:  # only rank 0 writes logs, configs and checkpoints
         log_dir = new_run_dir(logs_root, r.experiment_name, r.run_name)
         save_yaml_or_json({"task": args.task, **class_to_dict(env_cfg)}, os.path.join(log_dir, "env_cfg.json"))
-        save_yaml_or_json({**class_to_dict(train_cfg), "world_size": ranks.world_size},
-                          os.path.join(log_dir, "train_cfg.json"))
+        save_yaml_or_json(
+            {**class_to_dict(train_cfg), "world_size": ranks.world_size}, os.path.join(log_dir, "train_cfg.json")
+        )
 
     runner = make_runner(env, train_cfg, log_dir, device)
     if resume_path:
@@ -59,8 +60,11 @@ def train(args):
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     p = base_parser("Train a legged_traverse task with rsl-rl-lib.")
-    p.add_argument("--distributed", action="store_true",
-                   help="multi-GPU training under torchrun (also detected from torchrun's environment)")
+    p.add_argument(
+        "--distributed",
+        action="store_true",
+        help="multi-GPU training under torchrun (also detected from torchrun's environment)",
+    )
     train(p.parse_args(argv))
 
 

@@ -9,14 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import mujoco
-import numpy as np
+import mujoco_warp as mjw
 import torch
 import warp as wp
-
-wp.config.log_level = 30  # kernel load/compile chatter hides the training log
-
-import mujoco_warp as mjw
 from mujoco_warp._src.types import OverflowType
+
+wp.config.log_level = 30  # WARNING: kernel load/compile chatter would hide the training log
 
 # Overflows that mean the simulation silently lost constraints or contacts. Solver iteration limits are not in
 # this set: reaching them is normal with few iterations and does not corrupt the state.
@@ -96,9 +94,7 @@ class WarpSim:
             batch = {name: self.num_worlds for name in options.batched_fields}
             self.model = mjw.put_model(mj_model, batch_sizes=batch)
             self.model.opt.warn_overflow = 0  # we report overflows ourselves, with the task's own words
-            self.data = mjw.make_data(
-                mj_model, nworld=self.num_worlds, nconmax=options.nconmax, njmax=options.njmax
-            )
+            self.data = mjw.make_data(mj_model, nworld=self.num_worlds, nconmax=options.nconmax, njmax=options.njmax)
         self._stream = self.wp_device.stream if self.wp_device.is_cuda else None
         self._graph = None
         self._views: dict[str, torch.Tensor] = {}
@@ -194,7 +190,7 @@ class WarpSim:
                 mjw.forward(self.model, self.data)
 
     def clear_warmstart(self, env_ids: torch.Tensor) -> None:
-        """Forget solver warm-start and accelerations of reset worlds, so a teleport does not start from stale forces."""
+        """Forget solver warm-start and accelerations of reset worlds: a teleport must not start from stale forces."""
         self.data_view("qacc_warmstart")[env_ids] = 0.0
         self.data_view("qacc")[env_ids] = 0.0
 
@@ -241,4 +237,3 @@ def body_ids(mj_model: mujoco.MjModel, names: list[str]) -> list[int]:
             raise KeyError(f"body {name!r} not found in the model")
         ids.append(i)
     return ids
-

@@ -12,7 +12,6 @@ import numpy as np
 import torch
 
 
-
 def _user_errors() -> tuple[type[BaseException], ...]:
     """Errors that are the user's to fix: printed as one line, exit status 1, no traceback."""
     from legged_traverse.sim.warp_sim import SimOverflowError

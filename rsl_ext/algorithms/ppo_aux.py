@@ -74,15 +74,22 @@ class PPOAux(PPO):
         roa_est = (e_hat - e.detach()).pow(2).sum(-1).mean()
         roa_reg = (e - e_hat.detach()).pow(2).sum(-1).mean()
         lam = schedule_value(c["roa_regularizer"], self.update_count)
-        total = (float(c["collision_coef"]) * bce + float(c["velocity_coef"]) * mse
-                 + float(c["roa_estimator_coef"]) * roa_est + lam * roa_reg)
+        total = (
+            float(c["collision_coef"]) * bce
+            + float(c["velocity_coef"]) * mse
+            + float(c["roa_estimator_coef"]) * roa_est
+            + lam * roa_reg
+        )
         with torch.no_grad():
             pred = out["collision_logits"] > 0.0
             truth = labels > 0.5
             stats = {
-                "tp": (pred & truth).sum(0).float(), "fp": (pred & ~truth).sum(0).float(),
-                "fn": (~pred & truth).sum(0).float(), "vel_se": (out["velocity"] - v_true).pow(2).sum(0),
-                "roa_gap": (e_hat - e).norm(dim=-1).sum(), "n": torch.tensor(float(labels.shape[0])),
+                "tp": (pred & truth).sum(0).float(),
+                "fp": (pred & ~truth).sum(0).float(),
+                "fn": (~pred & truth).sum(0).float(),
+                "vel_se": (out["velocity"] - v_true).pow(2).sum(0),
+                "roa_gap": (e_hat - e).norm(dim=-1).sum(),
+                "n": torch.tensor(float(labels.shape[0])),
             }
         losses = {"collision_bce": bce, "velocity_mse": mse, "roa_estimator": roa_est, "roa_regularizer": roa_reg}
         return total, losses, stats
@@ -117,7 +124,9 @@ class PPOAux(PPO):
         precision = s["tp"] / (s["tp"] + s["fp"]).clamp(min=1.0)
         recall = s["tp"] / (s["tp"] + s["fn"]).clamp(min=1.0)
         return {
-            "collision_precision": precision, "collision_recall": recall,
+            "collision_precision": precision,
+            "collision_recall": recall,
             "collision_positives": s["tp"] + s["fn"],
-            "velocity_rmse": (s["vel_se"] / s["n"]).sqrt(), "roa_gap": s["roa_gap"] / s["n"],
+            "velocity_rmse": (s["vel_se"] / s["n"]).sqrt(),
+            "roa_gap": s["roa_gap"] / s["n"],
         }

@@ -28,8 +28,9 @@ class HistoryCNN(nn.Module):
     Shape: (batch, steps, obs_dim) -> (batch, output_dim).
     """
 
-    def __init__(self, obs_dim: int, steps: int, output_dim: int, channels: int = 32,
-                 kernels: tuple[int, ...] = (3, 3, 3)) -> None:
+    def __init__(
+        self, obs_dim: int, steps: int, output_dim: int, channels: int = 32, kernels: tuple[int, ...] = (3, 3, 3)
+    ) -> None:
         super().__init__()
         length = steps - sum(k - 1 for k in kernels)
         if length < 1:

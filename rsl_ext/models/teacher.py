@@ -35,7 +35,7 @@ class TeacherModel(MLPModel):
         groups: Names of the (proprio, history, privileged, domain) observation groups.
         num_links: Links the collision estimator predicts (default: size of the ``collision_labels`` group).
         domain_encoder_dims, domain_latent_dim: hidden layers (Table I) and output size of the collision-domain encoder.
-        privileged_encoder_dims, privileged_latent_dim: hidden layers (Table I) and output size of the privileged encoder.
+        privileged_encoder_dims, privileged_latent_dim: hidden layers (Table I), output size of the privileged encoder.
         velocity_dims: hidden layers of the velocity estimator (output: 3).
         collision_steps, privileged_steps: history steps read by the two 1-D CNN estimators.
     """
@@ -64,17 +64,23 @@ class TeacherModel(MLPModel):
         proprio, history, privileged, domain = groups
         missing = [g for g in groups if g not in obs_groups[obs_set]]
         if missing:
-            raise ValueError(f"TeacherModel: obs set {obs_set!r} lacks the groups {missing} (has {obs_groups[obs_set]})")
+            raise ValueError(
+                f"TeacherModel: obs set {obs_set!r} lacks the groups {missing} (has {obs_groups[obs_set]})"
+            )
         self.obs_groups = list(groups)
         self.group_dims = [int(obs[g].shape[-1]) for g in groups]
         self.obs_dim = sum(self.group_dims)
         self.proprio_dim = self.group_dims[0]
         if self.group_dims[1] % self.proprio_dim:
-            raise ValueError(f"history size {self.group_dims[1]} is not a multiple of the proprio size {self.proprio_dim}")
+            raise ValueError(
+                f"history size {self.group_dims[1]} is not a multiple of the proprio size {self.proprio_dim}"
+            )
         self.history_steps = self.group_dims[1] // self.proprio_dim
         if max(collision_steps, privileged_steps) > self.history_steps:
-            raise ValueError(f"estimators need {max(collision_steps, privileged_steps)} history steps, "
-                             f"the history group has {self.history_steps}")
+            raise ValueError(
+                f"estimators need {max(collision_steps, privileged_steps)} history steps, "
+                f"the history group has {self.history_steps}"
+            )
         if num_links is None:
             if "collision_labels" not in obs.keys():
                 raise ValueError("TeacherModel needs num_links or a 'collision_labels' observation group")
@@ -84,10 +90,12 @@ class TeacherModel(MLPModel):
         self.obs_normalization = obs_normalization
         self.obs_normalizer = EmpiricalNormalization(self.proprio_dim) if obs_normalization else nn.Identity()
         self.domain_encoder = mlp(self.group_dims[3], domain_latent_dim, list(domain_encoder_dims), activation)
-        self.privileged_encoder = mlp(self.group_dims[2], privileged_latent_dim, list(privileged_encoder_dims),
-                                      activation)
-        self.privileged_estimator = HistoryCNN(self.proprio_dim, privileged_steps, privileged_latent_dim,
-                                               kernels=(2, 2))
+        self.privileged_encoder = mlp(
+            self.group_dims[2], privileged_latent_dim, list(privileged_encoder_dims), activation
+        )
+        self.privileged_estimator = HistoryCNN(
+            self.proprio_dim, privileged_steps, privileged_latent_dim, kernels=(2, 2)
+        )
         self.collision_estimator = CollisionEstimator(self.proprio_dim, num_links, steps=collision_steps)
         self.velocity_estimator = mlp(self.proprio_dim, 3, list(velocity_dims), activation)
         self.latent_dim = self.proprio_dim + domain_latent_dim + num_links + privileged_latent_dim + 3
@@ -142,8 +150,14 @@ class _TeacherExport(nn.Module):
 
     def __init__(self, model: TeacherModel) -> None:
         super().__init__()
-        for part in ("obs_normalizer", "domain_encoder", "privileged_encoder", "collision_estimator",
-                     "velocity_estimator", "mlp"):
+        for part in (
+            "obs_normalizer",
+            "domain_encoder",
+            "privileged_encoder",
+            "collision_estimator",
+            "velocity_estimator",
+            "mlp",
+        ):
             setattr(self, part, copy.deepcopy(getattr(model, part)))
         self.history_steps, self.proprio_dim = model.history_steps, model.proprio_dim
         self.dims = list(model.group_dims)
@@ -156,8 +170,16 @@ class _TeacherExport(nn.Module):
         a, b, c = self.dims[0], self.dims[0] + self.dims[1], self.dims[0] + self.dims[1] + self.dims[2]
         o = self.obs_normalizer(x[:, :a])
         hist = self.obs_normalizer(x[:, a:b].reshape(x.shape[0], self.history_steps, self.proprio_dim))
-        latent = torch.cat([o, self.domain_encoder(x[:, c:]), torch.sigmoid(self.collision_estimator(hist)),
-                            self.privileged_encoder(x[:, b:c]), self.velocity_estimator(o)], dim=-1)
+        latent = torch.cat(
+            [
+                o,
+                self.domain_encoder(x[:, c:]),
+                torch.sigmoid(self.collision_estimator(hist)),
+                self.privileged_encoder(x[:, b:c]),
+                self.velocity_estimator(o),
+            ],
+            dim=-1,
+        )
         return self.deterministic_output(self.mlp(latent))
 
     @torch.jit.export

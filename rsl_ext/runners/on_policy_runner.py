@@ -31,8 +31,11 @@ def _mismatch_summary(model: torch.nn.Module, state: dict) -> str:
     own = model.state_dict()
     missing = sorted(set(own) - set(state))
     unexpected = sorted(set(state) - set(own))
-    shapes = [f"{k} {tuple(state[k].shape)} vs {tuple(v.shape)}" for k, v in own.items()
-              if k in state and tuple(state[k].shape) != tuple(v.shape)]
+    shapes = [
+        f"{k} {tuple(state[k].shape)} vs {tuple(v.shape)}"
+        for k, v in own.items()
+        if k in state and tuple(state[k].shape) != tuple(v.shape)
+    ]
     parts = []
     if shapes:
         parts.append("shape mismatch: " + "; ".join(shapes[:3]))
@@ -79,8 +82,9 @@ class LeggedOnPolicyRunner(OnPolicyRunner):
         atomic_torch_save(saved, path)
         self.logger.save_model(path, self.current_learning_iteration)
 
-    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
-             map_location: str | None = None) -> dict:
+    def load(
+        self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None
+    ) -> dict:
         loaded = load_checkpoint_file(path, map_location=map_location)
         for part, model in (("actor", self.alg.get_policy()), ("critic", getattr(self.alg, "_raw_critic", None))):
             key = f"{part}_state_dict"
@@ -89,8 +93,9 @@ class LeggedOnPolicyRunner(OnPolicyRunner):
             try:
                 model.load_state_dict(loaded[key], strict=strict)
             except RuntimeError:
+                diff = _mismatch_summary(model, loaded[key])
                 raise CheckpointError(
-                    f"checkpoint {path}: the {part} network does not match the config ({_mismatch_summary(model, loaded[key])})"
+                    f"checkpoint {path}: the {part} network does not match the config ({diff})"
                 ) from None
         if self.alg.load(loaded, load_cfg, strict):
             self.current_learning_iteration = loaded["iter"]

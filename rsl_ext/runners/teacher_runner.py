@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 
-
 from rsl_ext.runners.on_policy_runner import LeggedOnPolicyRunner
 
 
@@ -65,8 +64,9 @@ class TeacherRunner(LeggedOnPolicyRunner):
         if writer is None or not metrics:
             return
         names = list(getattr(self.env, "link_names", []))
-        precision, recall, positives = (metrics[k] for k in ("collision_precision", "collision_recall",
-                                                             "collision_positives"))
+        precision, recall, positives = (
+            metrics[k] for k in ("collision_precision", "collision_recall", "collision_positives")
+        )
         seen = positives > 0
         for i, name in enumerate(names[: len(precision)]):
             if bool(seen[i]):

@@ -36,8 +36,12 @@ class LeggedTraverse(LeggedRobot):
         self._num_slots = max(o.num_boxes for o in obstacles)
         c = self.cfg
         scene = build_scene(
-            c.asset.file, list(c.asset.link_bodies), c.sim.dt, int(c.sim.solver_iterations),
-            int(c.sim.ls_iterations), obstacle_slots=self._num_slots,
+            c.asset.file,
+            list(c.asset.link_bodies),
+            c.sim.dt,
+            int(c.sim.solver_iterations),
+            int(c.sim.ls_iterations),
+            obstacle_slots=self._num_slots,
         )
         self._configure_model(scene.model)
         return scene
@@ -64,7 +68,9 @@ class LeggedTraverse(LeggedRobot):
         self.link_obstacle_force = torch.norm(force, dim=-1)
         self.feet_force = self.feet_force + force[:, self.feet_idx]  # ground + obstacle support/stumble forces
         self.collision_labels = collision.link_collisions(
-            force, float(self.cfg.asset.collision_force_threshold), self.is_foot,
+            force,
+            float(self.cfg.asset.collision_force_threshold),
+            self.is_foot,
             bool(self.cfg.asset.feet_support_is_ground),
         )
         self.collision_domain = collision.occupancy(
@@ -108,6 +114,4 @@ class LeggedTraverse(LeggedRobot):
     def _log_episodes(self, env_ids: torch.Tensor) -> None:
         super()._log_episodes(env_ids)
         travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
-        self.extras["log"]["travel_ratio"] = (
-            travelled.sum() / self.commanded_distance[env_ids].sum().clamp(min=1e-6)
-        )
+        self.extras["log"]["travel_ratio"] = travelled.sum() / self.commanded_distance[env_ids].sum().clamp(min=1e-6)

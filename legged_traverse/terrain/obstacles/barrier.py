@@ -21,5 +21,8 @@ class Barrier(Obstacle):
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
         y = side * (value + self.depth / 2)
         return stack_boxes(
-            (vec3(value, start_x + self.length / 2, y, self.height / 2), vec3(value, self.length / 2, self.depth / 2, self.height / 2))
+            (
+                vec3(value, start_x + self.length / 2, y, self.height / 2),
+                vec3(value, self.length / 2, self.depth / 2, self.height / 2),
+            )
         )

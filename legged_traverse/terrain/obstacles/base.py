@@ -66,7 +66,9 @@ class Obstacle:
             if len(rng) != 2:
                 raise ValueError(f"obstacle {self.name!r}: {label} must be [easy, hard], got {rng}")
             if min(rng) < 0.0:
-                raise ValueError(f"obstacle {self.name!r}: {label} = {list(rng)} has a negative value ({self.measures})")
+                raise ValueError(
+                    f"obstacle {self.name!r}: {label} = {list(rng)} has a negative value ({self.measures})"
+                )
             easy, hard = float(rng[0]), float(rng[1])
             if (hard < easy) if self.harder_when_larger else (hard > easy):
                 order = "easy <= hard" if self.harder_when_larger else "easy >= hard"

@@ -22,4 +22,6 @@ class Crack(Obstacle):
         cx = start_x + self.length / 2
         half = vec3(value, self.length / 2, self.depth / 2, self.height / 2)
         off = value / 2 + self.depth / 2
-        return stack_boxes((vec3(value, cx, off, self.height / 2), half), (vec3(value, cx, -off, self.height / 2), half.clone()))
+        return stack_boxes(
+            (vec3(value, cx, off, self.height / 2), half), (vec3(value, cx, -off, self.height / 2), half.clone())
+        )

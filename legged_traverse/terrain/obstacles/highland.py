@@ -22,4 +22,6 @@ class Highland(Obstacle):
 
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
         h = value.clamp(min=1e-3)
-        return stack_boxes((vec3(value, start_x + self.length / 2, 0.0, h / 2), vec3(value, self.length / 2, self.width / 2, h / 2)))
+        return stack_boxes(
+            (vec3(value, start_x + self.length / 2, 0.0, h / 2), vec3(value, self.length / 2, self.width / 2, h / 2))
+        )

@@ -21,5 +21,8 @@ class Tunnel(Obstacle):
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
         t = self.thickness
         return stack_boxes(
-            (vec3(value, start_x + self.length / 2, 0.0, value + t / 2), vec3(value, self.length / 2, self.width / 2, t / 2))
+            (
+                vec3(value, start_x + self.length / 2, 0.0, value + t / 2),
+                vec3(value, self.length / 2, self.width / 2, t / 2),
+            )
         )
