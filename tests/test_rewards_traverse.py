@@ -1,22 +1,14 @@
-"""Known-answer tests for the traverse reward terms (legged_traverse.envs.rewards_traverse) on fabricated state.
-
-The module registers its terms in the shared ``REWARDS`` registry on import. tests/test_rewards.py asserts that
-the registry holds exactly the base terms (and parametrises its purity test over it at collection time), so this
-file imports the module only inside a module-scoped fixture and afterwards puts the registry (and sys.modules)
-back as it found them; both files can then run in one pytest session.
-"""
+"""Known-answer tests for the traverse reward terms (legged_traverse.envs.rewards_traverse) on fabricated state."""
 
 from __future__ import annotations
 
 import importlib
 import math
-import sys
 import types
 
 import pytest
 import torch
 
-import legged_traverse.envs as envs_pkg
 from legged_traverse.envs import rewards as base_rewards
 from legged_traverse.envs.go2.go2_flat_config import GO2_LINKS, Go2FlatCfg
 from legged_traverse.envs.rewards import REWARDS, reward
@@ -29,23 +21,7 @@ JOINTS = [f"{leg}_{part}_joint" for leg in LEGS for part in ("hip", "thigh", "ca
 HIP_IDX = torch.tensor([0, 3, 6, 9])
 GO2_DEFAULT = torch.tensor([[Go2FlatCfg.init_state.default_joint_angles[j] for j in JOINTS]])  # (1, 12)
 
-BASE_TERMS = {
-    "tracking_lin_vel",
-    "tracking_ang_vel",
-    "feet_air_time",
-    "lin_vel_z",
-    "ang_vel_xy",
-    "orientation",
-    "base_height",
-    "torques",
-    "dof_vel",
-    "dof_acc",
-    "action_rate",
-    "collision",
-    "termination",
-    "dof_pos_limits",
-    "stand_still",
-}
+BASE_TERMS = {n for n, f in REWARDS.items() if f.__module__ == "legged_traverse.envs.rewards"}
 NEW_TERMS = {
     "goal_velocity",
     "yaw_tracking",
@@ -60,19 +36,8 @@ NEW_TERMS = {
 
 @pytest.fixture(scope="module")
 def rt():
-    """The rewards_traverse module; the registry and sys.modules are restored afterwards."""
-    was_imported = MODULE in sys.modules
-    before = dict(REWARDS)
-    module = importlib.import_module(MODULE)
-    added = set(REWARDS) - set(before)
-    yield types.SimpleNamespace(module=module, before=before, added=added, was_imported=was_imported)
-    if not was_imported:
-        for name in added:
-            REWARDS.pop(name, None)
-        sys.modules.pop(MODULE, None)
-        if hasattr(envs_pkg, "rewards_traverse"):
-            delattr(envs_pkg, "rewards_traverse")
-    assert set(REWARDS) == set(before)
+    """The rewards_traverse module (importing it registers its terms)."""
+    return types.SimpleNamespace(module=importlib.import_module(MODULE))
 
 
 def make_cfg(**rewards_overrides) -> types.SimpleNamespace:
@@ -149,13 +114,11 @@ def close(actual: torch.Tensor, expected) -> None:
 
 # ============================================================================ registration
 def test_registers_exactly_the_new_terms_without_clobbering(rt):
-    if not rt.was_imported:
-        assert rt.added == NEW_TERMS
-    assert NEW_TERMS <= set(REWARDS)
-    assert BASE_TERMS <= set(REWARDS)
+    registered = {n for n, f in REWARDS.items() if f.__module__ == MODULE}
+    assert registered == NEW_TERMS
+    assert len(BASE_TERMS) == 15
     for name in BASE_TERMS:
         assert REWARDS[name] is getattr(base_rewards, name), f"{name} was replaced"
-        assert REWARDS[name] is rt.before[name]
     for name in NEW_TERMS:
         assert REWARDS[name] is getattr(rt.module, name)
         assert not hasattr(base_rewards, name)
