@@ -115,7 +115,7 @@ def test_teacher_latent_layout():
     with torch.inference_mode():
         latent = actor.get_latent(obs)
     assert latent.shape == (64, D + 32 + L + 8 + 3)  # o_t, p_t, ĉ_t, e_t, v̂_t
-    assert set(actor.aux) == {"collision_logits", "velocity", "priv_latent", "priv_estimate"}
+    assert set(actor.aux) == {"collision_logits", "velocity", "priv_latent", "priv_estimate", "domain_latent"}
     c_hat = latent[:, D + 32 : D + 32 + L]
     assert ((c_hat >= 0) & (c_hat <= 1)).all()
 

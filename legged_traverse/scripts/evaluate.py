@@ -33,8 +33,13 @@ def success_rates(env, policy, steps: int) -> dict:
     alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
     passed = torch.zeros_like(alive)
     obs = env.get_observations()
+    recurrent = getattr(policy, "is_recurrent", False)
+    if recurrent:
+        policy.reset()
     for _ in range(steps):
         obs, _, dones, extras = env.step(policy(obs))
+        if recurrent:
+            policy.reset(dones)
         x = env.base_pos[:, 0]
         best = torch.where(alive & ~dones, torch.maximum(best, x), best)
         passed |= alive & ~dones & (x >= goal)

@@ -16,6 +16,8 @@ import legged_traverse
 import legged_traverse.envs  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
+from legged_traverse.utils.deploy import policy_metadata
+from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
 
@@ -36,9 +38,14 @@ def rollout(env, policy, steps: int, recorder=None) -> dict:
     """
     obs = env.get_observations()
     err_sum, rew_sum, terms = 0.0, 0.0, 0
+    recurrent = getattr(policy, "is_recurrent", False)
+    if recurrent:
+        policy.reset()
     for t in range(steps):
         actions = policy(obs)
         obs, rew, dones, extras = env.step(actions)
+        if recurrent:
+            policy.reset(dones)  # the hidden state resets with the env
         err_sum += float(extras["log"]["/metrics/lin_vel_error"])
         rew_sum += float(rew.mean())
         terms += int((dones & ~extras["time_outs"]).sum())
@@ -78,7 +85,9 @@ def play(args) -> dict:
     export_dir = os.path.join(logs_root, r.experiment_name, "exported")
     runner.export_policy_to_jit(export_dir, "policy.pt")
     runner.export_policy_to_onnx(export_dir, "policy.onnx")
-    print(f"exported TorchScript and ONNX policies to {export_dir}")
+    inputs = list(getattr(policy.as_onnx(False), "input_names", ["obs"]))
+    save_yaml_or_json(policy_metadata(env, inputs), os.path.join(export_dir, "policy.json"))
+    print(f"exported TorchScript and ONNX policies (+ policy.json) to {export_dir}")
 
     recorder = None
     if args.rerun:

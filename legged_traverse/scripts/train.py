@@ -10,14 +10,19 @@ import os
 
 import legged_traverse
 import legged_traverse.envs  # noqa: F401  (registers the built-in tasks)
+from legged_traverse.envs.base_config import RESOURCES_DIR
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
 from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runner_factory import make_runner
-from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint
+from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
+
+
+def _checkpoint_key(train_cfg) -> str:
+    return "student_state_dict" if hasattr(train_cfg, "teacher") else "actor_state_dict"
 
 
 def train(args):
@@ -33,7 +38,16 @@ def train(args):
     resume_path = None
     if r.resume:  # resolve and read before creating anything, so a missing or corrupt checkpoint fails fast
         resume_path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
-        load_checkpoint_file(resume_path)
+        load_checkpoint_file(resume_path, required_key=_checkpoint_key(train_cfg))
+    teacher_path = None
+    if not r.resume and hasattr(train_cfg, "teacher"):  # a student run starts from a trained teacher
+        teacher_path = resolve_teacher(
+            logs_root,
+            RESOURCES_DIR,
+            getattr(args, "teacher_run", None) or r.teacher_run,
+            r.experiment_name.removesuffix("_student"),
+        )
+        load_checkpoint_file(teacher_path)
 
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=ranks.is_main)
     log_dir = None
@@ -48,6 +62,9 @@ def train(args):
     if resume_path:
         print(f"rank {ranks.rank}: resuming from {resume_path}")
         runner.load(resume_path, map_location=device)
+    elif teacher_path:
+        print(f"teacher: {teacher_path}")
+        runner.load_teacher(teacher_path)
     where = f"rank {ranks.rank}/{ranks.world_size} " if ranks.distributed else ""
     print(f"{where}training {args.task} on {device} with {env.num_envs} envs -> {log_dir or '(rank 0 logs)'}")
     try:
@@ -60,6 +77,7 @@ def train(args):
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     p = base_parser("Train a legged_traverse task with rsl-rl-lib.")
+    p.add_argument("--teacher_run", default=None, help="student tasks: teacher run folder/name or .pt file")
     p.add_argument(
         "--distributed",
         action="store_true",

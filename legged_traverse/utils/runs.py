@@ -73,3 +73,22 @@ def resolve_checkpoint(logs_root: str, experiment: str, load_run: str | int = -1
     if it not in its:
         raise RunNotFoundError(f"checkpoint model_{it}.pt not in {run_dir} (available: {its[-5:]})")
     return os.path.join(run_dir, f"model_{it}.pt")
+
+
+def resolve_teacher(logs_root: str, resources_dir: str, teacher_run: str, teacher_experiment: str) -> str:
+    """The teacher checkpoint for a student run: a ``.pt`` file, a run folder (path or name under
+    ``logs/<teacher_experiment>/``, latest checkpoint), or "" for the shipped teacher in
+    ``resources/policies/<teacher_experiment>_teacher/``."""
+    if teacher_run.endswith(".pt"):
+        if not os.path.isfile(teacher_run):
+            raise RunNotFoundError(f"teacher checkpoint not found: {teacher_run}")
+        return teacher_run
+    if teacher_run:
+        return resolve_checkpoint(logs_root, teacher_experiment, teacher_run, -1)
+    shipped = os.path.join(resources_dir, "policies", f"{teacher_experiment}_teacher")
+    if not os.path.isdir(shipped) or not checkpoints(shipped):
+        raise RunNotFoundError(
+            f"no shipped teacher in {shipped}: train one with train.py --task {teacher_experiment}, "
+            "then pass --teacher_run <run>"
+        )
+    return resolve_checkpoint(logs_root, teacher_experiment, shipped, -1)

@@ -5,7 +5,16 @@ from __future__ import annotations
 from legged_traverse.utils.config import class_to_dict
 
 # Runner settings that belong to this project's CLI, not to rsl-rl's runner dict.
-_CLI_ONLY = ("class_name", "experiment_name", "run_name", "resume", "load_run", "checkpoint", "max_iterations")
+_CLI_ONLY = (
+    "class_name",
+    "experiment_name",
+    "run_name",
+    "resume",
+    "load_run",
+    "checkpoint",
+    "max_iterations",
+    "teacher_run",
+)
 
 
 def to_rsl_rl_dict(train_cfg) -> dict:

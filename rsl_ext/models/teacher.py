@@ -122,7 +122,14 @@ class TeacherModel(MLPModel):
         v_hat = self.velocity_estimator(o)
         e_hat = self.privileged_estimator(hist)
         latent = torch.cat([o, p, torch.sigmoid(logits).detach(), e, v_hat.detach()], dim=-1)
-        return latent, {"collision_logits": logits, "velocity": v_hat, "priv_latent": e, "priv_estimate": e_hat}
+        aux = {
+            "collision_logits": logits,
+            "velocity": v_hat,
+            "priv_latent": e,
+            "priv_estimate": e_hat,
+            "domain_latent": p,
+        }
+        return latent, aux
 
     def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
         latent, self.aux = self._latent_parts(*(obs[g] for g in self.obs_groups))

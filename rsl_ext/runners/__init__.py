@@ -1,4 +1,5 @@
 from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedOnPolicyRunner
+from rsl_ext.runners.student_runner import StudentRunner
 from rsl_ext.runners.teacher_runner import TeacherRunner
 
-__all__ = ["CheckpointError", "LeggedOnPolicyRunner", "TeacherRunner"]
+__all__ = ["CheckpointError", "LeggedOnPolicyRunner", "StudentRunner", "TeacherRunner"]

@@ -14,16 +14,16 @@ class CheckpointError(RuntimeError):
     """A checkpoint that cannot be used: missing, unreadable, or made for other networks."""
 
 
-def load_checkpoint_file(path: str, map_location: str | None = None) -> dict:
-    """Read a checkpoint with a clear error for a missing, corrupt or foreign file."""
+def load_checkpoint_file(path: str, map_location: str | None = None, required_key: str = "actor_state_dict") -> dict:
+    """Read a checkpoint with a clear error for a missing, corrupt or foreign file (one without ``required_key``)."""
     if not os.path.isfile(path):
         raise CheckpointError(f"checkpoint not found: {path}")
     try:
         loaded = torch.load(path, weights_only=False, map_location=map_location)
     except Exception as e:  # torch raises many types for truncated / non-zip / pickle-corrupt files
         raise CheckpointError(f"checkpoint {path} is corrupt or not a torch file ({type(e).__name__})") from None
-    if not isinstance(loaded, dict) or "actor_state_dict" not in loaded:
-        raise CheckpointError(f"checkpoint {path} is not an rsl-rl checkpoint (no actor_state_dict)")
+    if not isinstance(loaded, dict) or required_key not in loaded:
+        raise CheckpointError(f"checkpoint {path} is not the right kind of rsl-rl checkpoint (no {required_key})")
     return loaded
 
 

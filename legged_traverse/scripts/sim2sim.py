@@ -1,0 +1,174 @@
+"""Sim-to-sim check: drive an exported policy in plain C MuJoCo (one world, no Warp, no torch).
+
+``python -m legged_traverse.scripts.sim2sim --policy logs/go2_traverse_student/exported/policy.onnx``
+
+Reads ``policy.json`` beside the ONNX file (joint order, default pose, PD gains, observation layout, and the
+obstacle geometry of the test ranges), builds the Go2 scene with ``mujoco.MjSpec``, runs the policy with
+onnxruntime at the control rate and prints, per obstacle (or on flat ground with ``--obstacle none``), whether the
+robot got through. This is the path a user takes towards a real Go2: everything the controller needs is in the two
+exported files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+import mujoco
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
+    """Robot + floor + static obstacle boxes; PD gains from the metadata. Returns model, qpos and qvel indices."""
+    spec = mujoco.MjSpec.from_file(os.path.join(ROOT, meta["robot_xml"]))
+    spec.option.timestep = meta["sim_dt"]
+    floor = spec.worldbody.add_geom()
+    floor.type, floor.size, floor.friction[0] = mujoco.mjtGeom.mjGEOM_PLANE, [0.0, 0.0, 0.05], meta["floor_friction"]
+    for center, half in boxes:
+        g = spec.worldbody.add_geom()
+        g.type, g.pos, g.size = mujoco.mjtGeom.mjGEOM_BOX, center, half
+    m = spec.compile()
+    order = [m.actuator_trnid[i, 0] for i in range(m.nu)]
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in order]
+    if names != meta["joint_names"]:
+        raise ValueError(f"policy joint order {meta['joint_names']} does not match the model's {names}")
+    m.actuator_gainprm[:, 0] = meta["kp"]
+    m.actuator_biasprm[:, 1] = -meta["kp"]
+    m.actuator_biasprm[:, 2] = -meta["kd"]
+    return m, m.jnt_qposadr[order], m.jnt_dofadr[order]
+
+
+class Controller:
+    """The exported policy plus the observation it expects, built from MuJoCo's state."""
+
+    def __init__(self, onnx_path: str, meta: dict) -> None:
+        import onnxruntime as ort
+
+        self.meta = meta
+        self.sess = ort.InferenceSession(onnx_path)
+        self.inputs = [i.name for i in self.sess.get_inputs()]
+        if self.inputs not in (["obs"], ["obs", "history_in", "h_in"]):
+            raise ValueError(f"{onnx_path}: inputs {self.inputs} need privileged state (a teacher?); export a student")
+        ob = meta["observation"]
+        self.dim = ob["terms"][-1]["end"]
+        self.default = np.asarray(meta["default_joint_pos"], dtype=np.float32)
+        self.actions = np.zeros_like(self.default)
+        self.history = None
+        shapes = {i.name: i.shape for i in self.sess.get_inputs()}
+        self.h = np.zeros(shapes["h_in"], np.float32) if "h_in" in shapes else None
+        if self.inputs[0] == "obs" and shapes["obs"][-1] != self.dim:
+            raise ValueError(
+                f"{onnx_path} takes {shapes['obs'][-1]} inputs but the proprioceptive observation has {self.dim}: "
+                "it needs privileged state (a teacher?); export a student"
+            )
+
+    def observe(self, d: mujoco.MjData, qadr, dadr, command: np.ndarray) -> np.ndarray:
+        quat = d.qpos[3:7]
+        inv = np.zeros(4)
+        mujoco.mju_negQuat(inv, quat)
+        gravity = np.zeros(3)
+        mujoco.mju_rotVecQuat(gravity, np.array([0.0, 0.0, -1.0]), inv)
+        ob = self.meta["observation"]
+        values = {
+            "base_ang_vel": d.qvel[3:6],
+            "projected_gravity": gravity,
+            "commands": command * np.asarray(ob["commands_scale"]),
+            "dof_pos": d.qpos[qadr] - self.default,
+            "dof_vel": d.qvel[dadr],
+            "actions": self.actions,
+        }
+        parts = []
+        for term in ob["terms"]:
+            if term["name"] not in values:
+                raise ValueError(f"observation term {term['name']!r} is not available outside the simulator")
+            parts.append(np.asarray(values[term["name"]], dtype=np.float32) * term["scale"])
+        return np.clip(np.concatenate(parts), -ob["clip"], ob["clip"]).astype(np.float32)[None]
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        if self.h is None:
+            out = self.sess.run(None, {"obs": obs})[0]
+        else:
+            if self.history is None:  # like the env's reset: the history starts filled with the first observation
+                self.history = np.repeat(obs[:, None], self.meta["observation"]["history_length"], axis=1)
+            out, self.history, self.h = self.sess.run(None, {"obs": obs, "history_in": self.history, "h_in": self.h})
+        clip = self.meta["clip_actions"]
+        self.actions = np.clip(out[0], -clip, clip).astype(np.float32)
+        return self.actions
+
+
+def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: float, seconds: float) -> dict:
+    m, qadr, dadr = build_model(meta, boxes)
+    d = mujoco.MjData(m)
+    d.qpos[0:3] = meta["init_base_pos"]
+    d.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+    d.qpos[qadr] = meta["default_joint_pos"]
+    d.ctrl[:] = meta["default_joint_pos"]
+    ctl = Controller(onnx_path, meta)
+    cmd = meta["commands"]
+    max_x, fell = float(d.qpos[0]), False
+    for _ in range(int(seconds * meta["control_hz"])):
+        w, x, y, z = d.qpos[3:7]
+        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        wz = float(np.clip(cmd["heading_stiffness"] * math.remainder(-yaw, 2 * math.pi), *cmd["ang_vel_yaw_limits"]))
+        a = ctl.act(ctl.observe(d, qadr, dadr, np.array([speed, 0.0, wz])))
+        d.ctrl[:] = ctl.default + meta["action_scale"] * a
+        for _ in range(meta["decimation"]):
+            mujoco.mj_step(m, d)
+        if not np.isfinite(d.qpos).all() or 1 - 2 * (x * x + y * y) < 0.5:  # tilted past 60 degrees
+            fell = True
+            break
+        max_x = max(max_x, float(d.qpos[0]))
+    return {
+        "passed": (not fell) and max_x >= goal_x,
+        "max_x": round(max_x, 3),
+        "goal_x": round(goal_x, 3),
+        "fell": fell,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--policy", required=True, help="exported policy.onnx (policy.json must lie beside it)")
+    p.add_argument("--obstacle", default="all", help="an obstacle type, 'all', or 'none' for flat ground")
+    p.add_argument("--level", choices=("easy", "hard"), default="easy", help="end of the test range")
+    p.add_argument("--speed", type=float, default=0.8, help="forward command [m/s]")
+    p.add_argument("--seconds", type=float, default=10.0)
+    a = p.parse_args(argv)
+    meta_path = os.path.join(os.path.dirname(os.path.abspath(a.policy)), "policy.json")
+    try:
+        if not os.path.isfile(a.policy) or not os.path.isfile(meta_path):
+            raise FileNotFoundError(f"need {a.policy} and {meta_path} (play.py writes both)")
+        with open(meta_path) as f:
+            meta = json.load(f)
+        obstacles = meta.get("obstacles", {})
+        if a.obstacle == "none":
+            cases = {"flat": ([], meta["init_base_pos"][0] + a.speed * a.seconds * 0.5)}
+        elif a.obstacle == "all":
+            cases = {n: (o["levels"][a.level]["boxes"], o["goal_x"]) for n, o in obstacles.items()}
+        elif a.obstacle in obstacles:
+            o = obstacles[a.obstacle]
+            cases = {a.obstacle: (o["levels"][a.level]["boxes"], o["goal_x"])}
+        else:
+            raise ValueError(f"unknown obstacle {a.obstacle!r}; this policy.json has {sorted(obstacles)} (or 'none')")
+        if not cases:
+            raise ValueError("this policy.json has no obstacle geometry: use --obstacle none")
+        results = {
+            name: run_episode(a.policy, meta, boxes, goal, a.speed, a.seconds) for name, (boxes, goal) in cases.items()
+        }
+    except (ValueError, FileNotFoundError, KeyError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    for name, r in results.items():
+        verdict = "got through" if r["passed"] else ("fell" if r["fell"] else "did not get through")
+        print(f"{name:>10}: {verdict} (max x {r['max_x']:.2f} m, goal {r['goal_x']:.2f} m)")
+    print(json.dumps(results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

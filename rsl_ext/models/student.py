@@ -1,0 +1,197 @@
+"""The paper's student (§II.D, Table I): proprioception only; a GRU "hybrid imagination model" replaces the
+teacher's collision-domain latent.
+
+Inputs: o_t (``policy``) and its history (``history``). The policy MLP [512, 256, 128] reads
+(o_t, p̂_t, ĉ_t, ê_t, v̂_t) — the same layout as the teacher's (o_t, p_t, ĉ_t, e_t, v̂_t):
+
+- ĉ_t, v̂_t, ê_t come from the teacher's collision, velocity and privileged estimators, copied from the teacher
+  checkpoint and **frozen** (with the teacher's observation normaliser): they were trained on the teacher's state
+  distribution, which DAgger keeps the student close to, and freezing keeps ĉ_t calibrated for the imagination
+  model instead of letting the imitation loss re-purpose it;
+- p̂_t = MLP [128, 64] (GRU (o_t, ĉ_t)): the hybrid imagination model, trained towards the teacher's p_t.
+
+The GRU state resets with the env (``reset(dones)``), as rsl-rl's recurrent models do.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import torch
+import torch.nn as nn
+from rsl_rl.models import MLPModel
+from rsl_rl.modules import RNN, EmpiricalNormalization
+from rsl_rl.utils import resolve_class
+from tensordict import TensorDict
+
+from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp
+
+# Sub-networks the student takes over from the teacher (module names are the same in both models).
+FROM_TEACHER = ("obs_normalizer", "collision_estimator", "velocity_estimator", "privileged_estimator")
+
+
+class StudentModel(MLPModel):
+    """Recurrent student actor; settings mirror :class:`~rsl_ext.models.teacher.TeacherModel`'s so the teacher's
+    estimators fit (``num_links``, ``domain_latent_dim``, ``privileged_latent_dim``, ``velocity_dims``, steps)."""
+
+    is_recurrent: bool = True
+
+    def __init__(
+        self,
+        obs: TensorDict,
+        obs_groups: dict[str, list[str]],
+        obs_set: str,
+        output_dim: int,
+        hidden_dims: tuple[int, ...] | list[int] = (512, 256, 128),
+        activation: str = "elu",
+        obs_normalization: bool = True,
+        distribution_cfg: dict | None = None,
+        groups: tuple[str, str] = ("policy", "history"),
+        num_links: int | None = None,
+        domain_latent_dim: int = 32,
+        privileged_latent_dim: int = 8,
+        velocity_dims: tuple[int, ...] | list[int] = (128, 64),
+        collision_steps: int = 10,
+        privileged_steps: int = 5,
+        gru_hidden_dim: int = 128,
+        imagination_dims: tuple[int, ...] | list[int] = (128, 64),
+        freeze_estimators: bool = True,
+    ) -> None:
+        nn.Module.__init__(self)
+        missing = [g for g in groups if g not in obs_groups[obs_set]]
+        if missing:
+            raise ValueError(f"StudentModel: obs set {obs_set!r} lacks the groups {missing}")
+        self.obs_groups = list(groups)
+        self.group_dims = [int(obs[g].shape[-1]) for g in groups]
+        self.obs_dim = sum(self.group_dims)
+        self.proprio_dim = self.group_dims[0]
+        self.history_steps = self.group_dims[1] // self.proprio_dim
+        if num_links is None:
+            if "collision_labels" not in obs.keys():
+                raise ValueError("StudentModel needs num_links or a 'collision_labels' observation group")
+            num_links = int(obs["collision_labels"].shape[-1])
+        self.num_links = num_links
+        self.freeze_estimators = freeze_estimators
+        self.obs_normalization = obs_normalization
+        self.obs_normalizer = EmpiricalNormalization(self.proprio_dim) if obs_normalization else nn.Identity()
+        self.collision_estimator = CollisionEstimator(self.proprio_dim, num_links, steps=collision_steps)
+        self.velocity_estimator = mlp(self.proprio_dim, 3, list(velocity_dims), activation)
+        self.privileged_estimator = HistoryCNN(
+            self.proprio_dim, privileged_steps, privileged_latent_dim, kernels=(2, 2)
+        )
+        self.imagination = RNN(self.proprio_dim + num_links, gru_hidden_dim, 1, "gru")
+        self.imagination_head = mlp(gru_hidden_dim, domain_latent_dim, list(imagination_dims), activation)
+        self.latent_dim = self.proprio_dim + domain_latent_dim + num_links + privileged_latent_dim + 3
+        if distribution_cfg is not None:
+            dist_class, dist_cfg = resolve_class(distribution_cfg)
+            self.distribution = dist_class(output_dim, **dist_cfg)
+            mlp_output_dim = self.distribution.input_dim
+        else:
+            self.distribution = None
+            mlp_output_dim = output_dim
+        self.mlp = mlp(self.latent_dim, mlp_output_dim, list(hidden_dims), activation)
+        if self.distribution is not None:
+            self.distribution.init_mlp_weights(self.mlp)
+        self.aux: dict = {}
+
+    # ------------------------------------------------------------------ teacher hand-over
+    def load_from_teacher(self, teacher: nn.Module) -> None:
+        """Copy the teacher's estimators and normaliser (frozen if ``freeze_estimators``) and start the policy
+        head from the teacher's (same input layout)."""
+        for name in FROM_TEACHER + ("mlp",):
+            mine, theirs = getattr(self, name), getattr(teacher, name, None)
+            if theirs is None:
+                raise ValueError(f"the teacher has no {name!r}: is it a TeacherModel?")
+            try:
+                mine.load_state_dict(theirs.state_dict())
+            except RuntimeError as e:
+                raise ValueError(f"student and teacher {name!r} differ in shape: {str(e).splitlines()[0]}") from None
+        if self.freeze_estimators:
+            for name in FROM_TEACHER:
+                getattr(self, name).requires_grad_(False)
+
+    # ------------------------------------------------------------------ inference
+    def estimates(self, proprio: torch.Tensor, history: torch.Tensor):
+        """o (normalised), ĉ logits, v̂, ê and the GRU input for one step."""
+        o = self.obs_normalizer(proprio)
+        hist = self.obs_normalizer(history.reshape(history.shape[0], self.history_steps, self.proprio_dim))
+        logits = self.collision_estimator(hist)
+        return o, logits, self.velocity_estimator(o), self.privileged_estimator(hist)
+
+    def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
+        o, logits, v_hat, e_hat = self.estimates(obs[self.obs_groups[0]], obs[self.obs_groups[1]])
+        c_hat = torch.sigmoid(logits)
+        gru_out = self.imagination(torch.cat([o, c_hat], dim=-1), masks, hidden_state).squeeze(0)
+        p_hat = self.imagination_head(gru_out)
+        self.aux = {"domain_estimate": p_hat, "obs": obs}
+        return torch.cat([o, p_hat, c_hat, e_hat, v_hat], dim=-1)
+
+    def update_normalization(self, obs: TensorDict) -> None:
+        if self.obs_normalization and not self.freeze_estimators:
+            self.obs_normalizer.update(obs[self.obs_groups[0]])  # type: ignore[operator]
+
+    def reset(self, dones: torch.Tensor | None = None, hidden_state=None) -> None:
+        self.imagination.reset(dones, hidden_state)
+
+    def get_hidden_state(self):
+        return self.imagination.hidden_state
+
+    def detach_hidden_state(self, dones: torch.Tensor | None = None) -> None:
+        self.imagination.detach_hidden_state(dones)
+
+    def _get_latent_dim(self) -> int:
+        return self.latent_dim
+
+    # ------------------------------------------------------------------ export
+    def as_jit(self) -> nn.Module:
+        return StudentExport(self)
+
+    def as_onnx(self, verbose: bool = False) -> nn.Module:
+        return StudentExport(self)
+
+
+class StudentExport(nn.Module):
+    """Deployable student with explicit state: ``(o_t, history_in, h_in) -> (actions, history_out, h_out)``.
+
+    ``o_t`` is this step's proprioceptive observation (1, D), ``history_in`` the last K observations before it
+    (1, K, D), oldest first (the deployment code keeps it: start with K copies of the first observation, the same
+    as the env's reset), ``h_in`` the GRU state (1, 1, H), zeros at start.
+    """
+
+    is_recurrent: bool = True
+
+    def __init__(self, model: StudentModel) -> None:
+        super().__init__()
+        for name in FROM_TEACHER + ("imagination_head", "mlp"):
+            setattr(self, name, copy.deepcopy(getattr(model, name)).cpu())
+        self.gru = copy.deepcopy(model.imagination.rnn).cpu()
+        self.deterministic_output = (
+            model.distribution.as_deterministic_output_module() if model.distribution is not None else nn.Identity()
+        )
+        self.proprio_dim, self.history_steps = model.proprio_dim, model.history_steps
+        self.hidden_dim = self.gru.hidden_size
+
+    def forward(self, obs: torch.Tensor, history_in: torch.Tensor, h_in: torch.Tensor):
+        history = torch.cat([history_in[:, 1:], obs.unsqueeze(1)], dim=1)
+        o = self.obs_normalizer(obs)
+        hist = self.obs_normalizer(history)
+        c_hat = torch.sigmoid(self.collision_estimator(hist))
+        gru_out, h_out = self.gru(torch.cat([o, c_hat], dim=-1).unsqueeze(0), h_in)
+        p_hat = self.imagination_head(gru_out.squeeze(0))
+        latent = torch.cat([o, p_hat, c_hat, self.privileged_estimator(hist), self.velocity_estimator(o)], dim=-1)
+        return self.deterministic_output(self.mlp(latent)), history, h_out
+
+    def get_dummy_inputs(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        return (
+            torch.zeros(1, self.proprio_dim),
+            torch.zeros(1, self.history_steps, self.proprio_dim),
+            torch.zeros(1, 1, self.hidden_dim),
+        )
+
+    @property
+    def input_names(self) -> list[str]:
+        return ["obs", "history_in", "h_in"]
+
+    @property
+    def output_names(self) -> list[str]:
+        return ["actions", "history_out", "h_out"]

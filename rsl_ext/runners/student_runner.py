@@ -1,0 +1,47 @@
+"""DistillationRunner for the student: loads the teacher from a PPO checkpoint (the shipped one or ``--teacher_run``),
+hands its estimators to the student, and writes atomic checkpoints."""
+
+from __future__ import annotations
+
+from rsl_rl.runners import DistillationRunner
+
+from legged_traverse.utils.io import atomic_torch_save
+from rsl_ext.runners.on_policy_runner import CheckpointError, load_checkpoint_file
+
+
+class StudentRunner(DistillationRunner):
+    def load_teacher(self, path: str) -> None:
+        """Load the teacher actor from a PPO checkpoint and copy its estimators into the student.
+
+        Raises:
+            CheckpointError: missing/corrupt file, or a teacher of another task or network shape.
+        """
+        loaded = load_checkpoint_file(path, map_location=self.device)
+        try:
+            self.alg.teacher.load_state_dict(loaded["actor_state_dict"], strict=True)
+        except RuntimeError as e:
+            first = str(e).splitlines()[1].strip() if len(str(e).splitlines()) > 1 else str(e)
+            raise CheckpointError(f"teacher checkpoint {path} does not match the teacher config: {first}") from None
+        self.alg.teacher_loaded = True
+        self.alg.teacher.eval()
+        self.alg.get_policy().load_from_teacher(self.alg.teacher)
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = infos
+        atomic_torch_save(saved, path)
+        self.logger.save_model(path, self.current_learning_iteration)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
+        """Resume a student run (a distillation checkpoint: student, teacher, optimizer)."""
+        loaded = load_checkpoint_file(path, map_location=map_location, required_key="student_state_dict")
+        try:
+            resumed = self.alg.load(loaded, load_cfg, strict)
+        except RuntimeError as e:
+            raise CheckpointError(
+                f"checkpoint {path} does not match the student/teacher config: {str(e).splitlines()[0]}"
+            ) from None
+        if resumed:
+            self.current_learning_iteration = loaded["iter"]
+        return loaded["infos"]
