@@ -24,6 +24,8 @@ setup(
     extras_require={
         # rerun is imported lazily: only `play.py --rerun` and the show scripts need it.
         "viz": ["rerun-sdk>=0.20"],
+        # sim2sim / deployment: the exported ONNX policy runs on onnxruntime, with mujoco and numpy only.
+        "deploy": ["onnxruntime>=1.18"],
         "test": ["pytest>=8", "rerun-sdk>=0.20", "onnxruntime>=1.18"],
     },
 )
