@@ -35,6 +35,13 @@ def grid_offsets(size: tuple[float, float, float], resolution: float, device=Non
     return torch.stack([x.flatten(), y.flatten(), z.flatten()], dim=1)
 
 
+def grid_points(base_pos: torch.Tensor, yaw: torch.Tensor, offsets: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """World coordinates (px, py, pz) of the grid points, each of shape (n, p): offsets turned by the yaw only."""
+    c, s = torch.cos(yaw).unsqueeze(1), torch.sin(yaw).unsqueeze(1)
+    ox, oy, oz = offsets[:, 0].unsqueeze(0), offsets[:, 1].unsqueeze(0), offsets[:, 2].unsqueeze(0)
+    return base_pos[:, 0:1] + c * ox - s * oy, base_pos[:, 1:2] + s * ox + c * oy, base_pos[:, 2:3] + oz
+
+
 def occupancy(
     base_pos: torch.Tensor, yaw: torch.Tensor, offsets: torch.Tensor, centers: torch.Tensor, halves: torch.Tensor
 ) -> torch.Tensor:
@@ -50,11 +57,7 @@ def occupancy(
     Returns:
         Shape: (n, p), boolean.
     """
-    c, s = torch.cos(yaw).unsqueeze(1), torch.sin(yaw).unsqueeze(1)
-    ox, oy, oz = offsets[:, 0].unsqueeze(0), offsets[:, 1].unsqueeze(0), offsets[:, 2].unsqueeze(0)
-    px = base_pos[:, 0:1] + c * ox - s * oy
-    py = base_pos[:, 1:2] + s * ox + c * oy
-    pz = base_pos[:, 2:3] + oz
+    px, py, pz = grid_points(base_pos, yaw, offsets)
     inside = torch.zeros(px.shape, dtype=torch.bool, device=px.device)
     for b in range(centers.shape[1]):  # a handful of boxes: a loop keeps memory at (n, p)
         cb, hb = centers[:, b], halves[:, b]

@@ -173,6 +173,9 @@ class LeggedRobot(VecEnv):
         self.dr_com_displacement, self.dr_motor_strength = draws["com_displacement"], draws["motor_strength"]
         init = self.cfg.init_state
         self.init_qpos_root = torch.tensor(list(init.pos) + list(init.rot), device=dev, dtype=torch.float)
+        self.safe_qpos = torch.zeros(1, self.scene.model.nq, device=dev)  # where a non-finite world is put back
+        self.safe_qpos[:, :7] = self.init_qpos_root
+        self.safe_qpos[:, self.qpos_idx] = self.default_dof_pos
         self.push_interval = max(1, int(round(self.cfg.domain_rand.push_interval_s / self.policy_dt)))
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
 
@@ -229,10 +232,7 @@ class LeggedRobot(VecEnv):
         self.nonfinite_buf = bad
         self.nonfinite_total += bad.sum()
         col = bad.unsqueeze(1)
-        safe_qpos = torch.zeros_like(self.sim.qpos)
-        safe_qpos[:, :7] = self.init_qpos_root
-        safe_qpos[:, self.qpos_idx] = self.default_dof_pos
-        self.sim.qpos.copy_(torch.where(col, safe_qpos, self.sim.qpos))
+        self.sim.qpos.copy_(torch.where(col, self.safe_qpos, self.sim.qpos))
         self.sim.qvel.masked_fill_(col, 0.0)
         for name in ("sensordata", "actuator_force", "qacc", "qacc_warmstart"):
             self.sim.data_view(name).masked_fill_(col, 0.0)

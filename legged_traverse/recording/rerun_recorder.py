@@ -91,20 +91,11 @@ class RerunRecorder:
         """Occupied collision-domain points and the links flagged as colliding (c_t)."""
         if not hasattr(env, "collision_domain"):
             return
+        from legged_traverse.envs.collision import grid_points
         from legged_traverse.utils.math import yaw_from_quat
 
         yaw = yaw_from_quat(env.base_quat[: self.n]).cpu()
-        off = env.domain_offsets.cpu()
-        c, s = torch.cos(yaw).unsqueeze(1), torch.sin(yaw).unsqueeze(1)
-        base = env.base_pos[: self.n].cpu()
-        pts = torch.stack(
-            [
-                base[:, 0:1] + c * off[:, 0] - s * off[:, 1],
-                base[:, 1:2] + s * off[:, 0] + c * off[:, 1],
-                base[:, 2:3] + off[:, 2].unsqueeze(0).expand(self.n, -1),
-            ],
-            dim=-1,
-        ).numpy()
+        pts = torch.stack(grid_points(env.base_pos[: self.n].cpu(), yaw, env.domain_offsets.cpu()), dim=-1).numpy()
         occupied = env.collision_domain[: self.n].cpu().numpy()
         labels = env.collision_labels[: self.n].cpu().numpy()
         for i in range(self.n):
