@@ -8,11 +8,26 @@ from __future__ import annotations
 import torch
 import torch.nn as nn
 from rsl_rl.modules import MLP
+from rsl_rl.utils import resolve_class
 
 
 def mlp(input_dim: int, output_dim: int, hidden_dims: list[int], activation: str = "elu") -> MLP:
     """rsl-rl's MLP (linear layers with activations between them, a linear output)."""
     return MLP(input_dim, output_dim, list(hidden_dims), activation)
+
+
+def policy_head(latent_dim: int, output_dim: int, hidden_dims, activation: str, distribution_cfg: dict | None):
+    """The action MLP and its output distribution, set up as rsl-rl's MLPModel does. Returns (distribution, mlp)."""
+    distribution = None
+    mlp_output_dim = output_dim
+    if distribution_cfg is not None:
+        dist_class, dist_cfg = resolve_class(distribution_cfg)
+        distribution = dist_class(output_dim, **dist_cfg)
+        mlp_output_dim = distribution.input_dim
+    head = mlp(latent_dim, mlp_output_dim, list(hidden_dims), activation)
+    if distribution is not None:
+        distribution.init_mlp_weights(head)
+    return distribution, head
 
 
 class HistoryCNN(nn.Module):

@@ -21,10 +21,9 @@ import torch
 import torch.nn as nn
 from rsl_rl.models import MLPModel
 from rsl_rl.modules import RNN, EmpiricalNormalization
-from rsl_rl.utils import resolve_class
 from tensordict import TensorDict
 
-from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp
+from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp, policy_head
 
 # Sub-networks the student takes over from the teacher (module names are the same in both models).
 FROM_TEACHER = ("obs_normalizer", "collision_estimator", "velocity_estimator", "privileged_estimator")
@@ -82,16 +81,9 @@ class StudentModel(MLPModel):
         self.imagination = RNN(self.proprio_dim + num_links, gru_hidden_dim, 1, "gru")
         self.imagination_head = mlp(gru_hidden_dim, domain_latent_dim, list(imagination_dims), activation)
         self.latent_dim = self.proprio_dim + domain_latent_dim + num_links + privileged_latent_dim + 3
-        if distribution_cfg is not None:
-            dist_class, dist_cfg = resolve_class(distribution_cfg)
-            self.distribution = dist_class(output_dim, **dist_cfg)
-            mlp_output_dim = self.distribution.input_dim
-        else:
-            self.distribution = None
-            mlp_output_dim = output_dim
-        self.mlp = mlp(self.latent_dim, mlp_output_dim, list(hidden_dims), activation)
-        if self.distribution is not None:
-            self.distribution.init_mlp_weights(self.mlp)
+        self.distribution, self.mlp = policy_head(
+            self.latent_dim, output_dim, hidden_dims, activation, distribution_cfg
+        )
         self.aux: dict = {}
 
     # ------------------------------------------------------------------ teacher hand-over

@@ -46,9 +46,9 @@ def _mismatch_summary(model: torch.nn.Module, state: dict) -> str:
     return " | ".join(parts) or "unknown difference"
 
 
-class LeggedOnPolicyRunner(OnPolicyRunner):
-    """OnPolicyRunner whose checkpoints are written atomically (a crash never leaves a half-written file) and
-    whose ``load`` names the mismatched network instead of failing deep inside ``load_state_dict``."""
+class LeggedRunnerMixin:
+    """What every legged_traverse runner adds to rsl-rl's: atomic checkpoints (a crash never leaves a half-written
+    file) and torchrun set-up that also works on CPU ranks (gloo)."""
 
     def _configure_multi_gpu(self) -> None:
         """rsl-rl's torchrun set-up, with the gloo backend for CPU ranks (CI) and NCCL for ``cuda:<local_rank>``."""
@@ -81,6 +81,11 @@ class LeggedOnPolicyRunner(OnPolicyRunner):
         saved["infos"] = infos
         atomic_torch_save(saved, path)
         self.logger.save_model(path, self.current_learning_iteration)
+
+
+class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):
+    """OnPolicyRunner with :class:`LeggedRunnerMixin`, whose ``load`` names the mismatched network instead of
+    failing deep inside ``load_state_dict``."""
 
     def load(
         self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None

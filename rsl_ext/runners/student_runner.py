@@ -5,11 +5,10 @@ from __future__ import annotations
 
 from rsl_rl.runners import DistillationRunner
 
-from legged_traverse.utils.io import atomic_torch_save
-from rsl_ext.runners.on_policy_runner import CheckpointError, load_checkpoint_file
+from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedRunnerMixin, load_checkpoint_file
 
 
-class StudentRunner(DistillationRunner):
+class StudentRunner(LeggedRunnerMixin, DistillationRunner):
     def load_teacher(self, path: str) -> None:
         """Load the teacher actor from a PPO checkpoint and copy its estimators into the student.
 
@@ -25,13 +24,6 @@ class StudentRunner(DistillationRunner):
         self.alg.teacher_loaded = True
         self.alg.teacher.eval()
         self.alg.get_policy().load_from_teacher(self.alg.teacher)
-
-    def save(self, path: str, infos: dict | None = None) -> None:
-        saved = self.alg.save()
-        saved["iter"] = self.current_learning_iteration
-        saved["infos"] = infos
-        atomic_torch_save(saved, path)
-        self.logger.save_model(path, self.current_learning_iteration)
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
         """Resume a student run (a distillation checkpoint: student, teacher, optimizer)."""
