@@ -181,6 +181,7 @@ def test_collision_domain_sees_the_obstacle_ahead():
     env = traverse_env()
     place_boxes(env, [(0.40, 0.0, 0.3)], [(0.05, 1.0, 0.3)])  # a thin wall 35-45 cm ahead of the base
     env._read_physics_state()
+    env._compute_observations()
     dom = env.collision_domain[0]
     pts = env.domain_offsets + env.base_pos[0]
     ahead = (pts[:, 0] > 0.36) & (pts[:, 0] < 0.44)

@@ -111,6 +111,7 @@ def test_collision_domain_in_front_of_the_stairs(user, env):
     env.sim.qpos[ids, 0:3] = torch.tensor([start_x - 0.20, 0.0, 0.30])  # base 20 cm before the first riser
     env.sim.qpos[ids, 3:7] = torch.tensor([1.0, 0.0, 0.0, 0.0])
     env._read_physics_state()
+    env._compute_observations()
 
     dom = env.collision_domain[ids]
     assert dom.any(dim=1).all()  # every stairs env sees the first step

@@ -73,9 +73,13 @@ class LeggedTraverse(LeggedRobot):
             self.is_foot,
             bool(self.cfg.asset.feet_support_is_ground),
         )
+
+    def _compute_observations(self):
+        # h_t only feeds observations: computed once per step, after resets, not on every state read
         self.collision_domain = collision.occupancy(
             self.base_pos, yaw_from_quat(self.base_quat), self.domain_offsets, self.course.centers, self.course.halves
         )
+        return super()._compute_observations()
 
     def _update_state(self) -> None:
         super()._update_state()
