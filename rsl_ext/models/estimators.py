@@ -16,6 +16,34 @@ def mlp(input_dim: int, output_dim: int, hidden_dims: list[int], activation: str
     return MLP(input_dim, output_dim, list(hidden_dims), activation)
 
 
+def resolve_inputs(
+    model: str, obs, obs_groups: dict, obs_set: str, groups, num_links: int | None, history_steps_needed: int
+) -> tuple[list[int], int, int, int]:
+    """Check a model's observation groups and read their sizes (proprio first, its history second).
+
+    Returns:
+        (group sizes, proprio size, history steps, number of links).
+
+    Raises:
+        ValueError: missing groups, a history that is not whole proprio steps or is too short, unknown link count.
+    """
+    missing = [g for g in groups if g not in obs_groups[obs_set]]
+    if missing:
+        raise ValueError(f"{model}: obs set {obs_set!r} lacks the groups {missing} (has {obs_groups[obs_set]})")
+    dims = [int(obs[g].shape[-1]) for g in groups]
+    proprio = dims[0]
+    if dims[1] % proprio:
+        raise ValueError(f"{model}: history size {dims[1]} is not a multiple of the proprio size {proprio}")
+    steps = dims[1] // proprio
+    if history_steps_needed > steps:
+        raise ValueError(f"{model}: estimators need {history_steps_needed} history steps, the history has {steps}")
+    if num_links is None:
+        if "collision_labels" not in obs.keys():
+            raise ValueError(f"{model} needs num_links or a 'collision_labels' observation group")
+        num_links = int(obs["collision_labels"].shape[-1])
+    return dims, proprio, steps, num_links
+
+
 def policy_head(latent_dim: int, output_dim: int, hidden_dims, activation: str, distribution_cfg: dict | None):
     """The action MLP and its output distribution, set up as rsl-rl's MLPModel does. Returns (distribution, mlp)."""
     distribution = None

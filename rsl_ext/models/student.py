@@ -23,7 +23,7 @@ from rsl_rl.models import MLPModel
 from rsl_rl.modules import RNN, EmpiricalNormalization
 from tensordict import TensorDict
 
-from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp, policy_head
+from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp, policy_head, resolve_inputs
 
 # Sub-networks the student takes over from the teacher (module names are the same in both models).
 FROM_TEACHER = ("obs_normalizer", "collision_estimator", "velocity_estimator", "privileged_estimator")
@@ -57,19 +57,12 @@ class StudentModel(MLPModel):
         freeze_estimators: bool = True,
     ) -> None:
         nn.Module.__init__(self)
-        missing = [g for g in groups if g not in obs_groups[obs_set]]
-        if missing:
-            raise ValueError(f"StudentModel: obs set {obs_set!r} lacks the groups {missing}")
         self.obs_groups = list(groups)
-        self.group_dims = [int(obs[g].shape[-1]) for g in groups]
+        self.group_dims, self.proprio_dim, self.history_steps, self.num_links = resolve_inputs(
+            "StudentModel", obs, obs_groups, obs_set, groups, num_links, max(collision_steps, privileged_steps)
+        )
         self.obs_dim = sum(self.group_dims)
-        self.proprio_dim = self.group_dims[0]
-        self.history_steps = self.group_dims[1] // self.proprio_dim
-        if num_links is None:
-            if "collision_labels" not in obs.keys():
-                raise ValueError("StudentModel needs num_links or a 'collision_labels' observation group")
-            num_links = int(obs["collision_labels"].shape[-1])
-        self.num_links = num_links
+        num_links = self.num_links
         self.freeze_estimators = freeze_estimators
         self.obs_normalization = obs_normalization
         self.obs_normalizer = EmpiricalNormalization(self.proprio_dim) if obs_normalization else nn.Identity()

@@ -24,7 +24,7 @@ from rsl_rl.models import MLPModel
 from rsl_rl.modules import EmpiricalNormalization
 from tensordict import TensorDict
 
-from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp, policy_head
+from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp, policy_head, resolve_inputs
 
 
 class TeacherModel(MLPModel):
@@ -60,31 +60,12 @@ class TeacherModel(MLPModel):
         privileged_steps: int = 5,
     ) -> None:
         nn.Module.__init__(self)
-        proprio, history, privileged, domain = groups
-        missing = [g for g in groups if g not in obs_groups[obs_set]]
-        if missing:
-            raise ValueError(
-                f"TeacherModel: obs set {obs_set!r} lacks the groups {missing} (has {obs_groups[obs_set]})"
-            )
         self.obs_groups = list(groups)
-        self.group_dims = [int(obs[g].shape[-1]) for g in groups]
+        self.group_dims, self.proprio_dim, self.history_steps, self.num_links = resolve_inputs(
+            "TeacherModel", obs, obs_groups, obs_set, groups, num_links, max(collision_steps, privileged_steps)
+        )
         self.obs_dim = sum(self.group_dims)
-        self.proprio_dim = self.group_dims[0]
-        if self.group_dims[1] % self.proprio_dim:
-            raise ValueError(
-                f"history size {self.group_dims[1]} is not a multiple of the proprio size {self.proprio_dim}"
-            )
-        self.history_steps = self.group_dims[1] // self.proprio_dim
-        if max(collision_steps, privileged_steps) > self.history_steps:
-            raise ValueError(
-                f"estimators need {max(collision_steps, privileged_steps)} history steps, "
-                f"the history group has {self.history_steps}"
-            )
-        if num_links is None:
-            if "collision_labels" not in obs.keys():
-                raise ValueError("TeacherModel needs num_links or a 'collision_labels' observation group")
-            num_links = int(obs["collision_labels"].shape[-1])
-        self.num_links = num_links
+        num_links = self.num_links
 
         self.obs_normalization = obs_normalization
         self.obs_normalizer = EmpiricalNormalization(self.proprio_dim) if obs_normalization else nn.Identity()
