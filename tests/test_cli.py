@@ -192,6 +192,7 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
     "train-unknown-task": ("train.py", ["--task", "nope"], "unknown task 'nope'"),
     "play-unknown-task": ("play.py", ["--task", "nope"], "unknown task 'nope'"),
     "num-envs-0": ("train.py", ["--num_envs", "0"], "--num_envs"),
+    "time-limit-0": ("train.py", ["--time_limit", "0"], "--time_limit"),
     "resume-missing-run": ("train.py", ["--resume", "--load_run", "nope"], "run 'nope' not found"),
     "missing-run": ("play.py", ["--load_run", "nope"], "run 'nope' not found"),
     "missing-checkpoint": ("play.py", ["--load_run", FAKE_RUN, "--checkpoint", "7"], "model_7.pt"),
@@ -269,3 +270,19 @@ def test_mismatched_checkpoint_names_network(tmp_path, part):
     msg = str(e.value)
     assert f"the {part} network does not match" in msg, msg
     assert "shape mismatch" in msg and path in msg, msg
+
+
+def test_time_limit_saves_and_stops_after_the_iteration_it_passes(tmp_path):
+    env = _small_env()
+    _, cfg = task_registry.make_cfgs(TASK)
+    cfg.runner.time_limit_s = 1e-3  # passed by the end of the first iteration
+    runner = make_runner(env, cfg, log_dir=str(tmp_path), device="cpu")
+    runner.learn(num_learning_iterations=1000)
+    assert checkpoints(str(tmp_path)) == [0]  # stopped after iteration 0, with its checkpoint
+    ckpt = torch.load(tmp_path / "model_0.pt", weights_only=False, map_location="cpu")
+    assert ckpt["iter"] == 0 and "actor_state_dict" in ckpt
+
+    _, cfg = task_registry.make_cfgs(TASK)  # no limit: the iteration count decides, as in rsl-rl
+    runner = make_runner(env, cfg, log_dir=str(tmp_path / "plain"), device="cpu")
+    runner.learn(num_learning_iterations=2)
+    assert checkpoints(str(tmp_path / "plain"))[-1] == 1

@@ -149,6 +149,7 @@ class LeggedRobotCfgPPO:
         class_name = "rsl_ext.runners.on_policy_runner:LeggedOnPolicyRunner"
         num_steps_per_env = 24
         max_iterations = 1500
+        time_limit_s = None  # wall-clock seconds; the run then saves and stops (CLI: --time_limit)
         save_interval = 50
         experiment_name = "legged"
         run_name = ""

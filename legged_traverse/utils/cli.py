@@ -31,6 +31,9 @@ def base_parser(description: str) -> argparse.ArgumentParser:
     p.add_argument("--experiment_name", default=None)
     p.add_argument("--run_name", default=None)
     p.add_argument("--max_iterations", type=int, default=None)
+    p.add_argument(
+        "--time_limit", type=float, default=None, help="train: stop and save after the iteration that ends past this many seconds"
+    )
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--device", default=None, help="cuda:0 or cpu (default: cuda:0 when available)")
     p.add_argument("--logs_root", default=None, help="where logs/ lives (default: the repository's logs/)")
@@ -58,6 +61,10 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
         if args.max_iterations < 0:
             raise ValueError(f"--max_iterations must be non-negative, got {args.max_iterations}")
         r.max_iterations = args.max_iterations
+    if getattr(args, "time_limit", None) is not None:
+        if args.time_limit <= 0:
+            raise ValueError(f"--time_limit must be positive seconds, got {args.time_limit}")
+        r.time_limit_s = args.time_limit
     if args.experiment_name:
         r.experiment_name = args.experiment_name
     if args.run_name:

@@ -14,6 +14,7 @@ _CLI_ONLY = (
     "checkpoint",
     "max_iterations",
     "teacher_run",
+    "time_limit_s",
 )
 
 

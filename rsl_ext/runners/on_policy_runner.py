@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 
 import torch
 from rsl_rl.runners import OnPolicyRunner
@@ -46,9 +47,50 @@ def _mismatch_summary(model: torch.nn.Module, state: dict) -> str:
     return " | ".join(parts) or "unknown difference"
 
 
+class _TimeLimitReached(Exception):
+    pass
+
+
 class LeggedRunnerMixin:
     """What every legged_traverse runner adds to rsl-rl's: atomic checkpoints (a crash never leaves a half-written
-    file) and torchrun set-up that also works on CPU ranks (gloo)."""
+    file), torchrun set-up that also works on CPU ranks (gloo), and an optional wall-clock limit.
+
+    ``time_limit_s`` (set by :func:`~legged_traverse.utils.runner_factory.make_runner` from ``--time_limit``): once an
+    iteration ends past the limit, the run saves that iteration's checkpoint and returns, as if it had reached
+    ``max_iterations``; on a lent or pre-emptible machine a chunk of training then always ends with a fresh checkpoint.
+    Under torchrun rank 0's clock decides, so every rank stops after the same iteration.
+    """
+
+    time_limit_s: float | None = None
+
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        if not self.time_limit_s:
+            return super().learn(num_learning_iterations, init_at_random_ep_len)
+        deadline = time.monotonic() + float(self.time_limit_s)
+        plain_log = self.logger.log
+
+        def log_then_check_clock(*args, **kwargs):
+            plain_log(*args, **kwargs)
+            if self._past(deadline):
+                raise _TimeLimitReached
+
+        self.logger.log = log_then_check_clock
+        try:
+            super().learn(num_learning_iterations, init_at_random_ep_len)
+        except _TimeLimitReached:
+            it = self.current_learning_iteration
+            if self.logger.writer is not None:
+                self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+                self.logger.stop_logging_writer()
+            print(f"time limit of {float(self.time_limit_s):g} s reached: stopped after iteration {it}")
+        finally:
+            self.logger.log = plain_log
+
+    def _past(self, deadline: float) -> bool:
+        late = torch.tensor(float(time.monotonic() > deadline), device=self.device)
+        if getattr(self, "is_distributed", False):
+            torch.distributed.broadcast(late, src=0)
+        return bool(late)
 
     def _configure_multi_gpu(self) -> None:
         """rsl-rl's torchrun set-up, with the gloo backend for CPU ranks (CI) and NCCL for ``cuda:<local_rank>``."""

@@ -12,6 +12,7 @@ from legged_traverse.utils.math import yaw_from_quat
 
 # Slot geometry per world: position and size, and the bounding data the broadphase reads.
 SLOT_FIELDS = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
+MIN_COMMANDED_DISTANCE = 0.2  # [m] episodes commanded less than this are left out of the logged travel ratio
 
 
 class LeggedTraverse(LeggedRobot):
@@ -117,5 +118,10 @@ class LeggedTraverse(LeggedRobot):
 
     def _log_episodes(self, env_ids: torch.Tensor) -> None:
         super()._log_episodes(env_ids)
-        travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
-        self.extras["log"]["travel_ratio"] = travelled.sum() / self.commanded_distance[env_ids].sum().clamp(min=1e-6)
+        # Distance made good over distance commanded, among episodes that were commanded to go somewhere (a
+        # standing command has no ratio; without the mask one such reset logged a drift of cm over ~0 m).
+        commanded = self.commanded_distance[env_ids]
+        moving = commanded > MIN_COMMANDED_DISTANCE
+        if bool(moving.any()):
+            travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
+            self.extras["log"]["travel_ratio"] = travelled[moving].sum() / commanded[moving].sum()
