@@ -32,7 +32,10 @@ def base_parser(description: str) -> argparse.ArgumentParser:
     p.add_argument("--run_name", default=None)
     p.add_argument("--max_iterations", type=int, default=None)
     p.add_argument(
-        "--time_limit", type=float, default=None, help="train: stop and save after the iteration that ends past this many seconds"
+        "--time_limit",
+        type=float,
+        default=None,
+        help="train: seconds of wall clock; the iteration that ends past it is saved and training stops",
     )
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--device", default=None, help="cuda:0 or cpu (default: cuda:0 when available)")
