@@ -42,3 +42,18 @@ def test_a_robot_beyond_the_goal_line_passes():
     n_highland = out["highland"]["envs"]
     assert out["highland"]["success_rate"] == round(1.0 / n_highland, 4)
     assert out["tunnel"]["success_rate"] == 0.0
+
+
+def test_travel_ratio_counts_only_episodes_commanded_to_move():
+    env = make_env(2)
+    ids = torch.arange(2)
+    env.start_pos[:, 0] = env.sim.qpos[:, 0] - torch.tensor([0.05, 0.5])  # a drift, and half a metre made good
+    env.commanded_distance[:] = torch.tensor([0.0, 1.0])
+    env.extras = {"log": {}}
+    env._log_episodes(ids)
+    assert abs(float(env.extras["log"]["travel_ratio"]) - 0.5) < 1e-5
+
+    env.commanded_distance[:] = 0.0  # nobody was told to move: no ratio at all, rather than drift / 0
+    env.extras = {"log": {}}
+    env._log_episodes(ids)
+    assert "travel_ratio" not in env.extras["log"]
