@@ -1,6 +1,7 @@
 """Plot training curves from a run's TensorBoard events.
 
-``python -m legged_traverse.scripts.plot_curves RUN_DIR OUT.png``
+``python -m legged_traverse.scripts.plot_curves RUN_DIR OUT.png [--tags TAG ...]``; a run resumed over several chunks
+plots as one curve when their event files sit in one folder.
 """
 
 from __future__ import annotations
@@ -48,8 +49,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("run_dir")
     p.add_argument("out_png")
     p.add_argument("--title", default="")
+    p.add_argument("--tags", nargs="+", default=list(DEFAULT_TAGS), help="TensorBoard scalar tags, one panel each")
     a = p.parse_args(argv)
-    print(plot(a.run_dir, a.out_png, title=a.title))
+    print(plot(a.run_dir, a.out_png, tags=a.tags, title=a.title))
 
 
 if __name__ == "__main__":
