@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 import torch
+from mujoco_warp._src.types import OverflowType
 
 from legged_traverse.sim.warp_sim import SimOptions, SimOverflowError, WarpSim
 
@@ -92,6 +93,18 @@ def test_contact_overflow_is_an_error_not_silence():
         sim.check_overflow()
     sim.clear_overflow()
     sim.check_overflow()  # cleared
+
+
+def test_an_epa_horizon_overflow_is_counted_not_fatal():
+    m = mujoco.MjModel.from_xml_string(BOX_XML)
+    sim = WarpSim(m, SimOptions(num_worlds=3, device="cpu", nconmax=8))
+    sim.step()
+    sim.data_view("overflow")[1] |= int(OverflowType.EPA_HORIZON)  # what EPA sets when its horizon runs out
+    assert int(sim.check_overflow()) == 1
+    assert int(sim.check_overflow()) == 0  # counted once, then cleared
+    sim.data_view("overflow")[0] |= int(OverflowType.EPA_HORIZON | OverflowType.NARROWPHASE)
+    with pytest.raises(SimOverflowError, match="NARROWPHASE"):  # a real buffer overflow beside it still stops
+        sim.check_overflow()
 
 
 def test_enough_contacts_no_overflow():

@@ -164,6 +164,7 @@ class LeggedRobot(VecEnv):
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
         self.nonfinite_total = z((), dtype=torch.long)
+        self.epa_dropped_total = z((), dtype=torch.long)  # world-steps where EPA dropped a contact (see WarpSim)
         self.rew_buf = z(n)
         self.common_step_counter = 0
         self.episode_sums: dict[str, torch.Tensor] = {}
@@ -237,7 +238,7 @@ class LeggedRobot(VecEnv):
         for name in ("sensordata", "actuator_force", "qacc", "qacc_warmstart"):
             self.sim.data_view(name).masked_fill_(col, 0.0)
         if self.common_step_counter % int(self.cfg.sim.overflow_check_interval) == 0:
-            self.sim.check_overflow()
+            self.epa_dropped_total += self.sim.check_overflow()
 
     def _read_physics_state(self) -> None:
         """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors)."""
@@ -382,6 +383,7 @@ class LeggedRobot(VecEnv):
         slash are logged under ``Episode/``."""
         ep = {f"rew_{k}": v[env_ids].mean() / self.max_episode_length_s for k, v in self.episode_sums.items()}
         ep["nonfinite_resets_total"] = self.nonfinite_total.float()
+        ep["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
         self.extras.setdefault("log", {}).update(ep)
 
     # ================================================================== helpers

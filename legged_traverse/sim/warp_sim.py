@@ -26,8 +26,11 @@ _FATAL_OVERFLOWS = (
     | OverflowType.CCD
     | OverflowType.HFIELD
     | OverflowType.CONTACT_MATCH
-    | OverflowType.EPA_HORIZON
 )
+# Not a buffer: EPA's fixed-size horizon (MJ_MAX_EPAHORIZON, a compile-time constant) ran out for one convex pair, which
+# then gets no contact that step. Rare (1 world of 4096 in ~100 iterations of teacher training), not fixable by any
+# setting, and the next step computes the pair afresh: counted, never fatal.
+_COUNTED_OVERFLOWS = OverflowType.EPA_HORIZON
 
 
 class SimOverflowError(RuntimeError):
@@ -202,12 +205,18 @@ class WarpSim:
     def clear_overflow(self) -> None:
         self.data_view("overflow").zero_()
 
-    def check_overflow(self) -> None:
-        """Raise :class:`SimOverflowError` naming the buffer that overflowed (reads device memory: call rarely)."""
+    def check_overflow(self) -> torch.Tensor:
+        """Raise :class:`SimOverflowError` naming the buffer that overflowed (reads device memory: call rarely).
+
+        Returns the number of worlds in which EPA dropped a contact since the last call (see ``_COUNTED_OVERFLOWS``),
+        and clears that flag."""
+        raw = self.data_view("overflow")
+        dropped = ((raw & int(_COUNTED_OVERFLOWS)) != 0).sum()
+        raw.bitwise_and_(~int(_COUNTED_OVERFLOWS))
         flags = self.overflow_flags()
         bad = flags != 0
         if not bool(bad.any()):
-            return
+            return dropped
         combined = 0
         for v in flags[bad].unique().tolist():
             combined |= int(v)
