@@ -28,6 +28,15 @@ def load_checkpoint_file(path: str, map_location: str | None = None, required_ke
     return loaded
 
 
+def load_cfg_for(loaded: dict, load_cfg: dict | None, parts: tuple[str, ...]) -> dict | None:
+    """rsl-rl's default (load everything) unless the checkpoint has no optimizer state, as a shipped policy has (see
+    ``scripts/ship_policy.py``): then every part but the optimizer, which starts afresh."""
+    if load_cfg is not None or "optimizer_state_dict" in loaded:
+        return load_cfg
+    print("checkpoint holds no optimizer state (a shipped policy): the optimizer starts afresh")
+    return {**{p: True for p in parts}, "iteration": True, "optimizer": False}
+
+
 def _mismatch_summary(model: torch.nn.Module, state: dict) -> str:
     own = model.state_dict()
     missing = sorted(set(own) - set(state))
@@ -133,6 +142,7 @@ class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):
         self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None
     ) -> dict:
         loaded = load_checkpoint_file(path, map_location=map_location)
+        load_cfg = load_cfg_for(loaded, load_cfg, ("actor", "critic", "rnd"))
         for part, model in (("actor", self.alg.get_policy()), ("critic", getattr(self.alg, "_raw_critic", None))):
             key = f"{part}_state_dict"
             if model is None or key not in loaded or (load_cfg is not None and not load_cfg.get(part)):

@@ -1,0 +1,51 @@
+"""Ship a trained checkpoint: ``python -m legged_traverse.scripts.ship_policy CHECKPOINT DEST_DIR``.
+
+Copies the networks (not the optimizer state, which is most of a checkpoint's size) and the run's ``env_cfg.json`` /
+``train_cfg.json`` into DEST_DIR (e.g. ``resources/policies/go2_traverse_teacher``), replacing any checkpoint already
+there. ``play.py``, ``evaluate``, ``--teacher_run`` and ``--resume`` read the result; a resumed run starts a fresh
+optimizer.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+
+from legged_traverse.utils.cli import one_line_errors
+from legged_traverse.utils.io import atomic_torch_save
+from rsl_ext.runners.on_policy_runner import load_checkpoint_file
+
+
+def ship(checkpoint: str, dest: str) -> str:
+    """Write ``dest/model_<it>.pt`` without optimizer state, beside the run's configs; returns its path."""
+    loaded = load_checkpoint_file(checkpoint, map_location="cpu", required_key="iter")
+    run_dir = os.path.dirname(os.path.abspath(checkpoint))
+    cfgs = [os.path.join(run_dir, f) for f in ("env_cfg.json", "train_cfg.json")]
+    missing = [c for c in cfgs if not os.path.isfile(c)]
+    if missing:
+        raise FileNotFoundError(f"{missing[0]} not found: a shipped policy needs its run's configs")
+    slim = {k: v for k, v in loaded.items() if "optimizer" not in k}
+    os.makedirs(dest, exist_ok=True)
+    out = os.path.join(dest, f"model_{loaded['iter']}.pt")
+    atomic_torch_save(slim, out)
+    for c in cfgs:
+        shutil.copyfile(c, os.path.join(dest, os.path.basename(c)))
+    for f in os.listdir(dest):  # one checkpoint per shipped policy
+        if f.startswith("model_") and f.endswith(".pt") and os.path.join(dest, f) != out:
+            os.remove(os.path.join(dest, f))
+    return out
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("checkpoint")
+    p.add_argument("dest")
+    a = p.parse_args(argv)
+    out = ship(a.checkpoint, a.dest)
+    print(f"shipped {out} ({os.path.getsize(out) / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()
