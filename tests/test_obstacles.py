@@ -116,3 +116,22 @@ def test_bad_configs_fail_when_the_task_starts():
 
 def test_builtin_types_are_registered():
     assert {"highland", "barrier", "tunnel", "crack"} <= set(OBSTACLE_TYPES)
+
+
+def test_a_fall_is_judged_against_the_whole_episode():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 3
+    cfg.obstacles.max_init_level = 0
+    env = task_registry.make_env("go2_traverse", cfg, verbose=False)
+    ids = torch.arange(3)
+    env.course.level[:] = 4
+    steps = int(env.max_episode_length)
+    # env 0 fell after 1 s having walked 0.9 of its 1 m: judged against 20 s x 1 m/s, it goes down.
+    # env 1 timed out having walked 15 of 20 m: up.  env 2 never stepped (start-up reset): unchanged.
+    env.episode_length_buf[:] = torch.tensor([steps // 20, steps, 0])
+    env.time_out_buf[:] = torch.tensor([False, True, False])
+    env.commands[:, :2] = torch.tensor([1.0, 0.0])
+    env.commanded_distance[:] = torch.tensor([1.0, 20.0, 0.0])
+    env.start_pos[:, 0] = env.sim.qpos[:, 0] - torch.tensor([0.9, 15.0, 0.0])
+    env.reset_idx(ids)
+    assert env.course.level.tolist() == [3, 5, 4]

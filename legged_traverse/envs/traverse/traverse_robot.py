@@ -98,12 +98,23 @@ class LeggedTraverse(LeggedRobot):
         if len(env_ids) == 0:
             return
         travelled = (self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]).clamp(min=0.0)
-        self.course.update_levels(env_ids, travelled, self.commanded_distance[env_ids])
+        self.course.update_levels(env_ids, travelled, self._judged_distance(env_ids))
         super().reset_idx(env_ids)
         self.course.rebuild(env_ids)
         self._write_slot_geometry(env_ids)
         self.commanded_distance[env_ids] = 0.0
         self.start_pos[env_ids] = self.sim.qpos[env_ids, 0:3]
+
+    def _judged_distance(self, env_ids: torch.Tensor) -> torch.Tensor:
+        """The commanded distance a finished episode is judged against by the curriculum.
+
+        A fall ends an episode early, so it is judged against what the whole episode would have asked for (the rest
+        at the last command): walking a metre and falling never counts as a pass. Envs that have not taken a step
+        (the reset at start-up) get 0, which leaves their level alone."""
+        left = (self.max_episode_length - self.episode_length_buf[env_ids]).clamp(min=0) * self.policy_dt
+        fell = ~self.time_out_buf[env_ids]
+        rest = torch.norm(self.commands[env_ids, :2], dim=1) * left * fell
+        return (self.commanded_distance[env_ids] + rest) * (self.episode_length_buf[env_ids] > 0)
 
     def _write_slot_geometry(self, env_ids: torch.Tensor) -> None:
         """Copy the course boxes of ``env_ids`` into their worlds' slot geoms, bounding data included."""
