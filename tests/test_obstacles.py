@@ -135,3 +135,35 @@ def test_a_fall_is_judged_against_the_whole_episode():
     env.start_pos[:, 0] = env.sim.qpos[:, 0] - torch.tensor([0.9, 15.0, 0.0])
     env.reset_idx(ids)
     assert env.course.level.tolist() == [3, 5, 4]
+
+
+def test_a_resumed_run_keeps_its_curriculum(tmp_path):
+    from legged_traverse.utils.runner_factory import make_runner
+
+    def env_and_runner(n):
+        cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
+        cfg.env.num_envs = n
+        cfg.obstacles.max_init_level = 0
+        env = task_registry.make_env("go2_traverse", cfg, verbose=False)
+        return env, make_runner(env, train_cfg, log_dir=None, device="cpu")
+
+    env, runner = env_and_runner(8)
+    crack = env.course.names.index("crack")
+    env.course.level[:] = torch.where(env.course.type_idx == crack, 7, 2)
+    path = str(tmp_path / "model_0.pt")
+    runner.save(path)
+
+    env2, runner2 = env_and_runner(12)  # another env count: levels are drawn per type from the saved ones
+    assert int(env2.course.level.max()) == 0
+    runner2.resume(path)
+    is_crack = env2.course.type_idx == crack
+    assert is_crack.any() and (~is_crack).any()
+    assert (env2.course.level[is_crack] == 7).all() and (env2.course.level[~is_crack] == 2).all()
+    # and the obstacles in the worlds were rebuilt at those levels
+    top = env2.sim.model_view("geom_size")[:, env2.slot_geoms].clone()
+    env2.course.rebuild(torch.arange(12))
+    torch.testing.assert_close(top, env2.course.halves)
+
+    _, runner3 = env_and_runner(4)
+    runner3.load(path)  # a plain load (play, evaluate) leaves the levels alone
+    assert int(runner3.env.course.level.max()) == 0

@@ -386,6 +386,15 @@ class LeggedRobot(VecEnv):
         ep["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
         self.extras.setdefault("log", {}).update(ep)
 
+    # ================================================================== curriculum in checkpoints
+    def curriculum_state(self) -> dict:
+        """Curriculum progress that a checkpoint keeps, so a resumed run does not start over at the easiest level
+        (legged_gym forgets it). None here; tasks with a curriculum override this and :meth:`load_curriculum_state`."""
+        return {}
+
+    def load_curriculum_state(self, state: dict) -> None:
+        pass
+
     # ================================================================== helpers
     def dof_pos_default_np(self) -> np.ndarray:
         return self.default_dof_pos.squeeze(0).cpu().numpy()

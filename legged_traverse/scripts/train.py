@@ -61,7 +61,7 @@ def train(args):
     runner = make_runner(env, train_cfg, log_dir, device)
     if resume_path:
         print(f"rank {ranks.rank}: resuming from {resume_path}")
-        runner.load(resume_path, map_location=device)
+        runner.resume(resume_path, map_location=device)
     elif teacher_path:
         print(f"teacher: {teacher_path}")
         runner.load_teacher(teacher_path)

@@ -119,6 +119,21 @@ class ObstacleCourse:
         new = torch.where(overflow, torch.randint_like(new, 0, self.num_levels), new.clamp(min=0))
         self.level[env_ids] = new
 
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The curriculum's progress (each env's type and level), for checkpoints."""
+        return {"type_idx": self.type_idx.cpu(), "level": self.level.cpu()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Resume the curriculum: each env gets a level drawn from the saved levels of its own obstacle type, so the
+        level distribution carries over to any number of envs. Types absent from ``state`` keep their levels.
+        Call :meth:`rebuild` afterwards."""
+        saved_type, saved_level = state["type_idx"].to(self.device), state["level"].to(self.device)
+        for k in range(len(self.obstacles)):
+            pool = saved_level[saved_type == k].clamp(0, self.num_levels - 1)
+            mine = (self.type_idx == k).nonzero().flatten()
+            if len(pool) and len(mine):
+                self.level[mine] = pool[torch.randint(0, len(pool), (len(mine),), device=self.device)]
+
     def mean_level_per_type(self) -> dict[str, torch.Tensor]:
         """Mean curriculum level of each type (for logging)."""
         out = {}

@@ -130,8 +130,18 @@ class LeggedRunnerMixin:
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
         saved["infos"] = infos
+        saved["curriculum"] = self.env.curriculum_state() if hasattr(self.env, "curriculum_state") else {}
         atomic_torch_save(saved, path)
         self.logger.save_model(path, self.current_learning_iteration)
+
+    def resume(self, path: str, map_location: str | None = None) -> None:
+        """``load`` plus the env's curriculum progress saved with the checkpoint (for resumed training only:
+        play and evaluation set their own obstacles)."""
+        self.load(path, map_location=map_location)
+        curriculum = torch.load(path, weights_only=False, map_location="cpu").get("curriculum")
+        if curriculum and hasattr(self.env, "load_curriculum_state"):
+            self.env.load_curriculum_state(curriculum)
+            print(f"curriculum resumed from {path}")
 
 
 class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):

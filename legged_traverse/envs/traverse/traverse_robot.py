@@ -93,6 +93,19 @@ class LeggedTraverse(LeggedRobot):
             log[f"/curriculum/level_{name}"] = level
         return log
 
+    # ------------------------------------------------------------------ curriculum in checkpoints
+    def curriculum_state(self) -> dict:
+        return {"obstacle_course": self.course.state_dict()}
+
+    def load_curriculum_state(self, state: dict) -> None:
+        """Resume the obstacle levels of a checkpoint and rebuild every env's obstacle to match."""
+        if "obstacle_course" not in state:
+            return
+        self.course.load_state_dict(state["obstacle_course"])
+        every = torch.arange(self.num_envs, device=self.device)
+        self.course.rebuild(every)
+        self._write_slot_geometry(every)
+
     # ------------------------------------------------------------------ resets
     def reset_idx(self, env_ids: torch.Tensor) -> None:
         if len(env_ids) == 0:
