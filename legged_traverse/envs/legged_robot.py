@@ -164,7 +164,7 @@ class LeggedRobot(VecEnv):
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
         self.nonfinite_total = z((), dtype=torch.long)
-        self.epa_dropped_total = z((), dtype=torch.long)  # world-steps where EPA dropped a contact (see WarpSim)
+        self.epa_dropped_total = z((), dtype=torch.long)  # worlds where EPA dropped a contact, summed over checks
         self.rew_buf = z(n)
         self.common_step_counter = 0
         self.episode_sums: dict[str, torch.Tensor] = {}
