@@ -70,6 +70,9 @@ class ObstacleCourse:
         self.type_idx = torch.searchsorted(edges, frac).clamp(max=len(self.obstacles) - 1)
         self.level = torch.randint(0, int(c.max_init_level) + 1, (num_envs,), device=device)
         self.side = torch.ones(num_envs, device=device)
+        self._parked_center = torch.tensor(PARKED_CENTER, device=device)
+        self._parked_half = torch.tensor(PARKED_HALF, device=device)
+        self._type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
         self.centers = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.halves = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.rebuild(torch.arange(num_envs, device=device))
@@ -80,25 +83,27 @@ class ObstacleCourse:
         return self.values[t, lv]
 
     def rebuild(self, env_ids: torch.Tensor) -> None:
-        """Recompute the slot geometry of ``env_ids`` (new side draw for one-sided obstacles)."""
+        """Recompute the slot geometry of ``env_ids`` (new side draw for one-sided obstacles).
+
+        Every type's boxes are computed for all of ``env_ids`` (at that type's own value of each env's level) and
+        selected by type: a few extra flops instead of a host sync per type on every reset."""
         if len(env_ids) == 0:
             return
-        self.side[env_ids] = torch.where(torch.rand(len(env_ids), device=self.device) < 0.5, -1.0, 1.0)
-        centers = torch.tensor(PARKED_CENTER, device=self.device).repeat(len(env_ids), self.num_slots, 1)
-        halves = torch.tensor(PARKED_HALF, device=self.device).repeat(len(env_ids), self.num_slots, 1)
-        value = self.difficulty(env_ids)
+        n = len(env_ids)
+        self.side[env_ids] = torch.where(torch.rand(n, device=self.device) < 0.5, -1.0, 1.0)
+        centers = self._parked_center.expand(n, self.num_slots, 3).clone()
+        halves = self._parked_half.expand(n, self.num_slots, 3).clone()
+        types, levels, side = self.type_idx[env_ids], self.level[env_ids], self.side[env_ids]
         for k, obstacle in enumerate(self.obstacles):
-            mine = self.type_idx[env_ids] == k
-            if not bool(mine.any()):
-                continue
-            c, h = obstacle.boxes(value[mine], self.side[env_ids][mine], float(self.cfg.start_x))
+            c, h = obstacle.boxes(self.values[k, levels], side, float(self.cfg.start_x))
             if c.shape[1:] != (obstacle.num_boxes, 3) or h.shape != c.shape:
                 raise ValueError(
                     f"obstacle {obstacle.name!r}: boxes() returned {tuple(c.shape)}/{tuple(h.shape)}, expected "
                     f"(n, {obstacle.num_boxes}, 3)"
                 )
-            centers[mine, : obstacle.num_boxes] = c
-            halves[mine, : obstacle.num_boxes] = h
+            mine, nb = (types == k).view(n, 1, 1), obstacle.num_boxes
+            centers[:, :nb] = torch.where(mine, c, centers[:, :nb])
+            halves[:, :nb] = torch.where(mine, h, halves[:, :nb])
         self.centers[env_ids] = centers
         self.halves[env_ids] = halves
 
@@ -136,8 +141,6 @@ class ObstacleCourse:
 
     def mean_level_per_type(self) -> dict[str, torch.Tensor]:
         """Mean curriculum level of each type (for logging)."""
-        out = {}
-        for k, name in enumerate(self.names):
-            mine = self.type_idx == k
-            out[name] = self.level[mine].float().mean() if bool(mine.any()) else torch.tensor(0.0)
-        return out
+        count = self._type_onehot.sum(dim=1)
+        mean = (self._type_onehot @ self.level.float()) / count.clamp(min=1.0)  # no host sync: logged every step
+        return {name: mean[k] for k, name in enumerate(self.names)}
