@@ -3,6 +3,7 @@
 #
 #   bash legged_traverse/scripts/train_chunk.sh TASK FROM SECONDS [train.py args...]
 #
+# Output files: model_<it>.pt.part_aa, _ab, ... (join them with cat), env_cfg.json, train_cfg.json, events, train.log.
 # FROM is a folder holding a checkpoint (model_<it>.pt, env_cfg.json, train_cfg.json), e.g. a shipped policy in
 # resources/policies/, or "none" for a fresh run. The chunk resumes from it, trains for SECONDS of wall clock
 # (--time_limit: the run saves the iteration that passes it), and puts the newest checkpoint, its configs, the
@@ -21,7 +22,10 @@ python train.py --task "$task" --headless --logs_root "$logs" --run_name chunk -
   "${resume[@]}" "$@" > "$out/train.log" 2>&1 || { tail -20 "$out/train.log"; exit 1; }
 run=$(ls -td "$logs"/*/20*_chunk | head -1)
 ckpt=$(ls -v "$run"/model_*.pt | tail -1)
-cp "$ckpt" "$run"/env_cfg.json "$run"/train_cfg.json "$out"/
+cp "$run"/env_cfg.json "$run"/train_cfg.json "$out"/
+# A teacher checkpoint with its optimizer state is ~19 MB, over the 16 MiB a returned file may have: send it in
+# parts (here: cat model_<it>.pt.part_* > model_<it>.pt).
+split -b 15M "$ckpt" "$out/$(basename "$ckpt").part_"
 cp "$run"/events.out.tfevents.* "$out"/ 2>/dev/null || true
 grep -E "Learning iteration|Computation|Iteration time|time limit" "$out/train.log" | tail -4
 if [ "${EVAL:-0}" = 1 ]; then
