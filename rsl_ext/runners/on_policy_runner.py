@@ -134,25 +134,35 @@ class LeggedRunnerMixin:
         atomic_torch_save(saved, path)
         self.logger.save_model(path, self.current_learning_iteration)
 
-    def resume(self, path: str, map_location: str | None = None) -> None:
-        """``load`` plus the env's curriculum progress saved with the checkpoint (for resumed training only:
-        play and evaluation set their own obstacles)."""
-        self.load(path, map_location=map_location)
-        curriculum = torch.load(path, weights_only=False, map_location="cpu").get("curriculum")
-        if curriculum and hasattr(self.env, "load_curriculum_state"):
-            self.env.load_curriculum_state(curriculum)
-            print(f"curriculum resumed from {path}")
-
-
-class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):
-    """OnPolicyRunner with :class:`LeggedRunnerMixin`, whose ``load`` names the mismatched network instead of
-    failing deep inside ``load_state_dict``."""
+    # Checkpoint loading: one read, then the runner's own ``_restore`` (which parts, which error words).
+    checkpoint_key = "actor_state_dict"  # a checkpoint without it is not this runner's kind
+    checkpoint_parts = ("actor", "critic", "rnd")  # what a checkpoint without optimizer state still restores
 
     def load(
         self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None
     ) -> dict:
-        loaded = load_checkpoint_file(path, map_location=map_location)
-        load_cfg = load_cfg_for(loaded, load_cfg, ("actor", "critic", "rnd"))
+        loaded = load_checkpoint_file(path, map_location=map_location, required_key=self.checkpoint_key)
+        return self._restore(loaded, path, load_cfg_for(loaded, load_cfg, self.checkpoint_parts), strict)
+
+    def resume(self, path: str, map_location: str | None = None) -> None:
+        """``load`` plus the env's curriculum progress saved with the checkpoint (for resumed training only:
+        play and evaluation set their own obstacles)."""
+        loaded = load_checkpoint_file(path, map_location=map_location, required_key=self.checkpoint_key)
+        self._restore(loaded, path, load_cfg_for(loaded, None, self.checkpoint_parts), True)
+        curriculum = loaded.get("curriculum")
+        if curriculum and hasattr(self.env, "load_curriculum_state"):
+            self.env.load_curriculum_state(curriculum)
+            print(f"curriculum resumed from {path}")
+
+    def _restore(self, loaded: dict, path: str, load_cfg: dict | None, strict: bool) -> dict:
+        raise NotImplementedError
+
+
+class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):
+    """OnPolicyRunner with :class:`LeggedRunnerMixin`; its ``load`` names the mismatched network instead of
+    failing deep inside ``load_state_dict``."""
+
+    def _restore(self, loaded: dict, path: str, load_cfg: dict | None, strict: bool) -> dict:
         for part, model in (("actor", self.alg.get_policy()), ("critic", getattr(self.alg, "_raw_critic", None))):
             key = f"{part}_state_dict"
             if model is None or key not in loaded or (load_cfg is not None and not load_cfg.get(part)):

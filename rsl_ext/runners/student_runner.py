@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from rsl_rl.runners import DistillationRunner
 
-from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedRunnerMixin, load_cfg_for, load_checkpoint_file
+from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedRunnerMixin, load_checkpoint_file
 
 
 class StudentRunner(LeggedRunnerMixin, DistillationRunner):
@@ -25,10 +25,10 @@ class StudentRunner(LeggedRunnerMixin, DistillationRunner):
         self.alg.teacher.eval()
         self.alg.get_policy().load_from_teacher(self.alg.teacher)
 
-    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
-        """Resume a student run (a distillation checkpoint: student, teacher, optimizer)."""
-        loaded = load_checkpoint_file(path, map_location=map_location, required_key="student_state_dict")
-        load_cfg = load_cfg_for(loaded, load_cfg, ("student", "teacher"))
+    checkpoint_key = "student_state_dict"  # a distillation checkpoint: student, teacher, optimizer
+    checkpoint_parts = ("student", "teacher")
+
+    def _restore(self, loaded: dict, path: str, load_cfg: dict | None, strict: bool) -> dict:
         try:
             resumed = self.alg.load(loaded, load_cfg, strict)
         except RuntimeError as e:
