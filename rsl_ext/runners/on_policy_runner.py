@@ -15,12 +15,15 @@ class CheckpointError(RuntimeError):
     """A checkpoint that cannot be used: missing, unreadable, or made for other networks."""
 
 
-def load_checkpoint_file(path: str, map_location: str | None = None, required_key: str = "actor_state_dict") -> dict:
-    """Read a checkpoint with a clear error for a missing, corrupt or foreign file (one without ``required_key``)."""
+def load_checkpoint_file(path: str, map_location: str | None = "cpu", required_key: str = "actor_state_dict") -> dict:
+    """Read a checkpoint with a clear error for a missing, corrupt or foreign file (one without ``required_key``).
+
+    Tensors go to ``map_location`` (None: CPU), so a checkpoint trained on a GPU reads on a machine without one
+    (torch would otherwise fail on its CUDA tensors); ``load_state_dict`` moves them onto the networks' device."""
     if not os.path.isfile(path):
         raise CheckpointError(f"checkpoint not found: {path}")
     try:
-        loaded = torch.load(path, weights_only=False, map_location=map_location)
+        loaded = torch.load(path, weights_only=False, map_location=map_location or "cpu")
     except Exception as e:  # torch raises many types for truncated / non-zip / pickle-corrupt files
         raise CheckpointError(f"checkpoint {path} is corrupt or not a torch file ({type(e).__name__})") from None
     if not isinstance(loaded, dict) or required_key not in loaded:
