@@ -103,6 +103,7 @@ def test_upside_down_robot_terminates_and_resets():
     _, rew, dones, extras = env.step(torch.zeros(2, env.num_actions))
     assert dones.tolist() == [True, False]
     assert not bool(extras["time_outs"][0])
+    assert float(extras["log"]["fell_by_tilt"]) == 1.0  # the one finished episode ended by tilting over
     assert float(env.projected_gravity[0, 2]) < -0.9  # world 0 was reset upright
     assert int(env.episode_length_buf[0]) == 0
 
@@ -114,6 +115,7 @@ def test_time_out_is_reported_separately():
     assert dones.tolist() == [False, True]
     assert extras["time_outs"].tolist() == [False, True]
     log = extras["log"]
+    assert float(log["fell_by_tilt"]) == 0.0 and float(log["fell_by_contact"]) == 0.0  # a time-out is no fall
     assert "rew_tracking_lin_vel" in log and "/metrics/lin_vel_error" in log  # episode stats beside step metrics
 
 

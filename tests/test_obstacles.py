@@ -167,3 +167,30 @@ def test_a_resumed_run_keeps_its_curriculum(tmp_path):
     _, runner3 = env_and_runner(4)
     runner3.load(path)  # a plain load (play, evaluate) leaves the levels alone
     assert int(runner3.env.course.level.max()) == 0
+
+
+def test_a_resumed_curriculum_matches_types_by_name():
+    saved = ObstacleCourse(course_cfg(), 8, "cpu")
+    levels = {"highland": 1, "barrier": 2, "tunnel": 3, "crack": 4}
+    saved.level[:] = torch.tensor([levels[saved.names[int(k)]] for k in saved.type_idx])
+    other_mix = ObstacleCourse(course_cfg(proportions={"crack": 1.0, "highland": 1.0}), 6, "cpu")
+    other_mix.load_state_dict(saved.state_dict())
+    for env, k in enumerate(other_mix.type_idx.tolist()):
+        assert int(other_mix.level[env]) == levels[other_mix.names[k]]
+
+
+def test_fall_rate_per_type_counts_finished_episodes_only():
+    from legged_traverse.terrain.course import FALL_RATE_SMOOTHING as a
+
+    course = ObstacleCourse(course_cfg(proportions={"tunnel": 1.0, "crack": 1.0}), 4, "cpu")
+    assert course.type_idx.tolist() == [0, 0, 1, 1]
+    ids = torch.arange(4)
+    finished = torch.tensor([True, True, True, False])  # env 3: the start-up reset, not an episode
+    fell = torch.tensor([True, False, False, True])
+    course.record_episodes(ids, finished, fell)
+    rates = course.fall_rate_per_type()
+    assert float(rates["tunnel"]) == pytest.approx(a * 0.5)  # one of two tunnel episodes fell
+    assert float(rates["crack"]) == pytest.approx(0.0)  # the crack episode that finished did not
+    course.record_episodes(ids[2:], torch.tensor([False, False]), torch.tensor([True, True]))
+    assert float(course.fall_rate_per_type()["crack"]) == pytest.approx(0.0)  # nothing finished: unchanged
+    assert float(course.fall_rate_per_type()["tunnel"]) == pytest.approx(a * 0.5)

@@ -163,6 +163,7 @@ class LeggedRobot(VecEnv):
         self.episode_length_buf = z(n, dtype=torch.long)
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
+        self.contact_fall_buf, self.tilt_fall_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_total = z((), dtype=torch.long)
         self.epa_dropped_total = z((), dtype=torch.long)  # worlds where EPA dropped a contact, summed over checks
         self.rew_buf = z(n)
@@ -285,7 +286,9 @@ class LeggedRobot(VecEnv):
 
     def _check_termination(self) -> None:
         contact = self.link_floor_force[:, self.termination_idx] > self.cfg.asset.contact_force_threshold
-        fell = contact.any(dim=1) | (self.projected_gravity[:, 2] > -0.5)  # base contact or tilted past 60°
+        self.contact_fall_buf = contact.any(dim=1)  # e.g. the base on the floor
+        self.tilt_fall_buf = self.projected_gravity[:, 2] > -0.5  # tilted past 60°
+        fell = self.contact_fall_buf | self.tilt_fall_buf
         self.time_out_buf = self.episode_length_buf >= self.max_episode_length
         self.reset_buf = fell | self.time_out_buf | self.nonfinite_buf
 
@@ -382,6 +385,8 @@ class LeggedRobot(VecEnv):
         reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps both. Names without a
         slash are logged under ``Episode/``."""
         ep = {f"rew_{k}": v[env_ids].mean() / self.max_episode_length_s for k, v in self.episode_sums.items()}
+        ep["fell_by_contact"] = self.contact_fall_buf[env_ids].float().mean()  # share of the finished episodes
+        ep["fell_by_tilt"] = self.tilt_fall_buf[env_ids].float().mean()
         ep["nonfinite_resets_total"] = self.nonfinite_total.float()
         ep["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
         self.extras.setdefault("log", {}).update(ep)

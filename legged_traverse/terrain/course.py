@@ -12,6 +12,7 @@ from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle, level_va
 
 PARKED_CENTER = (0.0, 0.0, -10.0)  # unused slots: below the floor, out of every robot's reach
 PARKED_HALF = (0.01, 0.01, 0.01)
+FALL_RATE_SMOOTHING = 0.02  # weight of each step's finished episodes in the smoothed per-type fall rate
 
 
 def make_obstacles(cfg_obstacles) -> tuple[list[Obstacle], torch.Tensor]:
@@ -73,6 +74,7 @@ class ObstacleCourse:
         self._parked_center = torch.tensor(PARKED_CENTER, device=device)
         self._parked_half = torch.tensor(PARKED_HALF, device=device)
         self._type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
+        self.fall_rate = torch.zeros(len(self.obstacles), device=device)
         self.centers = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.halves = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.rebuild(torch.arange(num_envs, device=device))
@@ -124,20 +126,36 @@ class ObstacleCourse:
         new = torch.where(overflow, torch.randint_like(new, 0, self.num_levels), new.clamp(min=0))
         self.level[env_ids] = new
 
-    def state_dict(self) -> dict[str, torch.Tensor]:
-        """The curriculum's progress (each env's type and level), for checkpoints."""
-        return {"type_idx": self.type_idx.cpu(), "level": self.level.cpu()}
+    def state_dict(self) -> dict:
+        """The curriculum's progress (each env's type and level, and the type names), for checkpoints."""
+        return {"names": list(self.names), "type_idx": self.type_idx.cpu(), "level": self.level.cpu()}
 
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
         """Resume the curriculum: each env gets a level drawn from the saved levels of its own obstacle type, so the
-        level distribution carries over to any number of envs. Types absent from ``state`` keep their levels.
-        Call :meth:`rebuild` afterwards."""
+        level distribution carries over to any number of envs and to another mix of types (types match by name).
+        Types absent from ``state`` keep their levels. Call :meth:`rebuild` afterwards."""
         saved_type, saved_level = state["type_idx"].to(self.device), state["level"].to(self.device)
-        for k in range(len(self.obstacles)):
-            pool = saved_level[saved_type == k].clamp(0, self.num_levels - 1)
+        saved_names = list(state.get("names", self.names))  # checkpoints before names were kept: same order
+        for k, name in enumerate(self.names):
+            if name not in saved_names:
+                continue
+            pool = saved_level[saved_type == saved_names.index(name)].clamp(0, self.num_levels - 1)
             mine = (self.type_idx == k).nonzero().flatten()
             if len(pool) and len(mine):
                 self.level[mine] = pool[torch.randint(0, len(pool), (len(mine),), device=self.device)]
+
+    def record_episodes(self, env_ids: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
+        """Fold the episodes of ``env_ids`` that ``finished`` (not the start-up reset) into each type's smoothed fall
+        rate (``fell``: ended by a fall, not a time-out); types with no finished episode keep theirs. No host sync."""
+        onehot = self._type_onehot[:, env_ids] * finished.float()
+        finished = onehot.sum(dim=1)
+        rate = (onehot @ fell.float()) / finished.clamp(min=1.0)
+        step = torch.where(finished > 0, FALL_RATE_SMOOTHING * (rate - self.fall_rate), 0.0)
+        self.fall_rate += step
+
+    def fall_rate_per_type(self) -> dict[str, torch.Tensor]:
+        """Smoothed fraction of each type's episodes that end in a fall (for logging)."""
+        return {name: self.fall_rate[k] for k, name in enumerate(self.names)}
 
     def mean_level_per_type(self) -> dict[str, torch.Tensor]:
         """Mean curriculum level of each type (for logging)."""

@@ -91,6 +91,8 @@ class LeggedTraverse(LeggedRobot):
         log["/collision/links_in_collision"] = self.collision_labels.float().sum(dim=1).mean()
         for name, level in self.course.mean_level_per_type().items():
             log[f"/curriculum/level_{name}"] = level
+        for name, rate in self.course.fall_rate_per_type().items():
+            log[f"/curriculum/fall_rate_{name}"] = rate
         return log
 
     # ------------------------------------------------------------------ curriculum in checkpoints
@@ -112,6 +114,8 @@ class LeggedTraverse(LeggedRobot):
             return
         travelled = (self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]).clamp(min=0.0)
         self.course.update_levels(env_ids, travelled, self._judged_distance(env_ids))
+        stepped = self.episode_length_buf[env_ids] > 0  # not the start-up reset
+        self.course.record_episodes(env_ids, stepped, ~self.time_out_buf[env_ids])
         super().reset_idx(env_ids)
         self.course.rebuild(env_ids)
         self._write_slot_geometry(env_ids)
