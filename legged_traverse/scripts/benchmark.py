@@ -11,7 +11,9 @@ The first call of each phase (kernel compile, graph capture) is excluded.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import sys
 import time
 
 import torch
@@ -53,7 +55,8 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
 
     extra = _collision_domain_timing(env, device) if hasattr(env, "collision_domain") else {}
 
-    runner = make_runner(env, train_cfg, log_dir=None, device=device)
+    with contextlib.redirect_stdout(sys.stderr):  # rsl-rl prints the networks: keep stdout one line of JSON
+        runner = make_runner(env, train_cfg, log_dir=None, device=device)
     runner.learn(1)  # warm-up iteration
     _sync(device)
     t = time.perf_counter()
