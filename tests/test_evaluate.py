@@ -23,6 +23,24 @@ def test_standing_robots_pass_nothing():
     out = success_rates(env, lambda obs: torch.zeros(env.num_envs, env.num_actions), steps=10)
     assert sum(v["envs"] for v in out.values()) == env.num_envs
     assert all(v["success_rate"] == 0.0 and v["mean_displacement"] < 0.05 for v in out.values())
+    assert all(v["fall_rate"] == 0.0 for v in out.values())  # standing is no fall
+
+
+def test_a_robot_dropped_on_its_back_counts_as_a_fall():
+    env = make_env()
+    tunnel = env.course.names.index("tunnel")
+    first = int((env.course.type_idx == tunnel).nonzero()[0])
+
+    def flip_then_stand(obs):
+        if int(env.episode_length_buf[first]) == 0 and not flipped:
+            env.sim.qpos[first, 3:7] = torch.tensor([0.0, 1.0, 0.0, 0.0])  # rolled by pi: tilted past 60 degrees
+            flipped.append(True)
+        return torch.zeros(env.num_envs, env.num_actions)
+
+    flipped = []
+    out = success_rates(env, flip_then_stand, steps=5)
+    assert out["tunnel"]["fall_rate"] == round(1.0 / out["tunnel"]["envs"], 4)
+    assert sum(v["fall_rate"] for k, v in out.items() if k != "tunnel") == 0.0
 
 
 def test_a_robot_beyond_the_goal_line_passes():

@@ -4,7 +4,8 @@ Every env gets one obstacle at a level drawn uniformly over the train (default) 
 forward command of ``--speed`` m/s along the obstacle, no noise and no pushes, and one episode of
 ``--episode_s`` seconds. An env succeeds when its base passes the obstacle's goal line (past the far edge; on top
 of a highland) before it falls. Also reported: the mean displacement towards the goal line, as a fraction (the
-paper's "average displacement"). Prints JSON.
+paper's "average displacement"), and how many envs fell before the time-out, and of those how many by a
+termination contact (e.g. the base on the floor) rather than by tilting over. Prints JSON.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ def success_rates(env, policy, steps: int) -> dict:
     best = x0.clone()
     alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
     passed = torch.zeros_like(alive)
+    fell = torch.zeros_like(alive)
+    fell_by_contact = torch.zeros_like(alive)
     obs = env.get_observations()
     recurrent = getattr(policy, "is_recurrent", False)
     if recurrent:
@@ -43,6 +46,9 @@ def success_rates(env, policy, steps: int) -> dict:
         x = env.base_pos[:, 0]
         best = torch.where(alive & ~dones, torch.maximum(best, x), best)
         passed |= alive & ~dones & (x >= goal)
+        falls = alive & dones & ~extras["time_outs"]
+        fell |= falls
+        fell_by_contact |= falls & env.contact_fall_buf
         alive &= ~dones
     frac = ((best - x0) / (goal - x0)).clamp(0.0, 1.0)
     out = {}
@@ -51,6 +57,8 @@ def success_rates(env, policy, steps: int) -> dict:
         out[name] = {
             "success_rate": round(float(passed[mine].float().mean()), 4),
             "mean_displacement": round(float(frac[mine].mean()), 4),
+            "fall_rate": round(float(fell[mine].float().mean()), 4),
+            "fell_by_contact": round(float(fell_by_contact[mine].float().mean()), 4),
             "envs": int(mine.sum()),
         }
     return out
