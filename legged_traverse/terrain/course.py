@@ -130,7 +130,7 @@ class ObstacleCourse:
         """The curriculum's progress (each env's type and level, and the type names), for checkpoints."""
         return {"names": list(self.names), "type_idx": self.type_idx.cpu(), "level": self.level.cpu()}
 
-    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+    def load_state_dict(self, state: dict) -> None:
         """Resume the curriculum: each env gets a level drawn from the saved levels of its own obstacle type, so the
         level distribution carries over to any number of envs and to another mix of types (types match by name).
         Types absent from ``state`` keep their levels. Call :meth:`rebuild` afterwards."""
@@ -148,10 +148,9 @@ class ObstacleCourse:
         """Fold the episodes of ``env_ids`` that ``finished`` (not the start-up reset) into each type's smoothed fall
         rate (``fell``: ended by a fall, not a time-out); types with no finished episode keep theirs. No host sync."""
         onehot = self._type_onehot[:, env_ids] * finished.float()
-        finished = onehot.sum(dim=1)
-        rate = (onehot @ fell.float()) / finished.clamp(min=1.0)
-        step = torch.where(finished > 0, FALL_RATE_SMOOTHING * (rate - self.fall_rate), 0.0)
-        self.fall_rate += step
+        count = onehot.sum(dim=1)
+        rate = (onehot @ fell.float()) / count.clamp(min=1.0)
+        self.fall_rate += torch.where(count > 0, FALL_RATE_SMOOTHING * (rate - self.fall_rate), 0.0)
 
     def fall_rate_per_type(self) -> dict[str, torch.Tensor]:
         """Smoothed fraction of each type's episodes that end in a fall (for logging)."""

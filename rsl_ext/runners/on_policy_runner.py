@@ -15,7 +15,7 @@ class CheckpointError(RuntimeError):
     """A checkpoint that cannot be used: missing, unreadable, or made for other networks."""
 
 
-def load_checkpoint_file(path: str, map_location: str | None = "cpu", required_key: str = "actor_state_dict") -> dict:
+def load_checkpoint_file(path: str, map_location: str | None = None, required_key: str = "actor_state_dict") -> dict:
     """Read a checkpoint with a clear error for a missing, corrupt or foreign file (one without ``required_key``).
 
     Tensors go to ``map_location`` (None: CPU), so a checkpoint trained on a GPU reads on a machine without one
