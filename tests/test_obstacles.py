@@ -196,12 +196,12 @@ def test_fall_rate_per_type_counts_finished_episodes_only():
     assert float(course.fall_rate_per_type()["tunnel"]) == pytest.approx(a * 0.5)
 
 
-def test_a_fall_costs_one_in_go2_traverse():
+def test_a_fall_costs_ten_in_go2_traverse():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 2
     env = task_registry.make_env("go2_traverse", cfg, verbose=False)
     env.sim.qpos[0, 3:7] = torch.tensor([0.0, 1.0, 0.0, 0.0])  # env 0 upside down: a fall this step
     _, rew, dones, extras = env.step(torch.zeros(2, env.num_actions))
     assert dones.tolist() == [True, False]
-    # the finished episode's termination term, per second of the 20 s episode: -50 x 0.02 s dt = -1 per fall
-    assert float(extras["log"]["rew_termination"]) * env.max_episode_length_s == pytest.approx(-1.0)
+    # the finished episode's termination term, per second of the 20 s episode: -500 x 0.02 s dt = -10 per fall
+    assert float(extras["log"]["rew_termination"]) * env.max_episode_length_s == pytest.approx(-10.0)

@@ -57,10 +57,11 @@ class Go2TraverseCfg(Go2FlatCfg):
             dof_error = -0.04
             feet_stumble = -1.0
             dof_pos_limits = -10.0
-            # Not in Table III: -50 x the policy dt (0.02 s) = -1 per fall. Without it a fall is free, and the
+            # Not in Table III: -500 x the policy dt (0.02 s) = -10 per fall. Without it a fall is free, and the
             # teacher on the paper's terms learned to put its chin on the floor as soon as it sensed a highland or a
-            # crack (0 % even at 5 cm); with it the dive stops (docs/fall_penalty.md). 0.0 gives the paper's reward.
-            termination = -50.0
+            # crack (0 % even at their easiest); -1 per fall stopped that at the highland, the crack needed -10
+            # (docs/fall_penalty.md). 0.0 gives the paper's reward.
+            termination = -500.0
 
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)
