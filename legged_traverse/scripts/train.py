@@ -16,13 +16,9 @@ from legged_traverse.utils.cli import apply_overrides, base_parser, default_devi
 from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
-from legged_traverse.utils.runner_factory import make_runner
+from legged_traverse.utils.runner_factory import make_runner, runner_class
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
-
-
-def _checkpoint_key(train_cfg) -> str:
-    return "student_state_dict" if hasattr(train_cfg, "teacher") else "actor_state_dict"
 
 
 def train(args):
@@ -38,7 +34,7 @@ def train(args):
     resume_path = None
     if r.resume:  # resolve and read before creating anything, so a missing or corrupt checkpoint fails fast
         resume_path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
-        load_checkpoint_file(resume_path, required_key=_checkpoint_key(train_cfg))
+        load_checkpoint_file(resume_path, required_key=runner_class(train_cfg).checkpoint_key)
     teacher_path = None
     if not r.resume and hasattr(train_cfg, "teacher"):  # a student run starts from a trained teacher
         teacher_path = resolve_teacher(

@@ -7,8 +7,12 @@ from rsl_rl.utils import resolve_callable
 from legged_traverse.utils.train_cfg import to_rsl_rl_dict
 
 
+def runner_class(train_cfg) -> type:
+    """The runner class the config names (its ``checkpoint_key`` says which checkpoints it reads)."""
+    return resolve_callable(train_cfg.runner.class_name)
+
+
 def make_runner(env, train_cfg, log_dir: str | None, device: str):
-    runner_class = resolve_callable(train_cfg.runner.class_name)
-    runner = runner_class(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
+    runner = runner_class(train_cfg)(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
     runner.time_limit_s = getattr(train_cfg.runner, "time_limit_s", None)
     return runner
