@@ -74,6 +74,7 @@ class ObstacleCourse:
         self._parked_center = torch.tensor(PARKED_CENTER, device=device)
         self._parked_half = torch.tensor(PARKED_HALF, device=device)
         self._type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
+        self._type_count = self._type_onehot.sum(dim=1).clamp(min=1.0)  # envs per type (fixed)
         self.fall_rate = torch.zeros(len(self.obstacles), device=device)
         self.centers = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.halves = torch.empty(num_envs, self.num_slots, 3, device=device)
@@ -158,6 +159,5 @@ class ObstacleCourse:
 
     def mean_level_per_type(self) -> dict[str, torch.Tensor]:
         """Mean curriculum level of each type (for logging)."""
-        count = self._type_onehot.sum(dim=1)
-        mean = (self._type_onehot @ self.level.float()) / count.clamp(min=1.0)  # no host sync: logged every step
+        mean = (self._type_onehot @ self.level.float()) / self._type_count  # no host sync: logged every step
         return {name: mean[k] for k, name in enumerate(self.names)}
