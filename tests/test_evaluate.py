@@ -75,3 +75,21 @@ def test_travel_ratio_counts_only_episodes_commanded_to_move():
     env.extras = {"log": {}}
     env._log_episodes(ids)
     assert "travel_ratio" not in env.extras["log"]
+
+
+def test_a_robot_that_went_around_the_obstacle_does_not_pass():
+    env = make_env()
+    highland = env.course.names.index("highland")
+    first = int((env.course.type_idx == highland).nonzero()[0])
+    goal = env.course.obstacles[highland].goal_x(float(env.cfg.obstacles.start_x))
+
+    def beside_then_stand(obs):
+        if int(env.episode_length_buf[first]) == 0:  # first step: past the line, but on the floor beside the platform
+            env.sim.qpos[first, 0] = goal + 0.2
+            env.sim.qpos[first, 1] = 2.0
+        return torch.zeros(env.num_envs, env.num_actions)
+
+    out = success_rates(env, beside_then_stand, steps=5)
+    one = round(1.0 / out["highland"]["envs"], 4)
+    assert out["highland"]["success_rate"] == 0.0
+    assert out["highland"]["left_lane"] == one and out["highland"]["fall_rate"] == one

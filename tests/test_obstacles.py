@@ -114,6 +114,53 @@ def test_bad_configs_fail_when_the_task_starts():
         task_registry.make_env("go2_traverse", cfg, verbose=False)
 
 
+def test_a_lane_of_no_width_fails_when_the_task_starts():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 1
+    cfg.obstacles.lane_half_width = 0.0
+    with pytest.raises(ValueError, match="lane_half_width must be positive"):
+        task_registry.make_env("go2_traverse", cfg, verbose=False)
+
+
+ROBOT_HALF_WIDTH = 0.2  # [m] the Go2 from its centre line to the outside of a foot, with some margin
+
+
+@pytest.mark.parametrize("cls", [Highland, Tunnel, Crack])
+def test_the_lane_does_not_reach_around_obstacles_that_span_it(cls):
+    """Highland, tunnel and crack reach farther sideways than a robot whose base stays in the lane: at every end of
+    their train and test ranges, going around them means leaving the lane."""
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    lane = float(cfg.obstacles.lane_half_width)
+    obstacle = cls(None)
+    for value in obstacle.train_range + obstacle.test_range:
+        centers, halves = obstacle.boxes(torch.tensor([float(value)]), torch.ones(1), 1.0)
+        reach = float((centers[0, :, 1].abs() + halves[0, :, 1]).max())
+        assert reach >= lane + ROBOT_HALF_WIDTH, (cls.name, value, reach)
+
+
+def test_the_lane_leaves_room_to_sidestep_a_barrier():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    lane = float(cfg.obstacles.lane_half_width)
+    barrier = Barrier(None)
+    for value in barrier.train_range + barrier.test_range:  # the wall's inner face is `value` from the centre line
+        assert ROBOT_HALF_WIDTH - float(value) < lane - 0.3  # the needed sidestep, with 0.3 m to spare
+
+
+def test_going_around_the_obstacle_ends_the_episode_and_costs_a_fall():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 2
+    env = task_registry.make_env("go2_traverse", cfg, verbose=False)
+    lane = float(cfg.obstacles.lane_half_width)
+    env.sim.qpos[0, 1] = env.start_pos[0, 1] + lane + 0.1  # env 0 is beyond the lane; env 1 just inside it
+    env.sim.qpos[1, 1] = env.start_pos[1, 1] - lane + 0.1
+    _, rew, dones, extras = env.step(torch.zeros(2, env.num_actions))
+    assert dones.tolist() == [True, False]
+    assert not bool(extras["time_outs"][0])
+    assert float(extras["log"]["left_lane"]) == 1.0 and float(extras["log"]["fell_by_tilt"]) == 0.0
+    assert float(extras["log"]["rew_termination"]) * env.max_episode_length_s == pytest.approx(-10.0)
+    assert abs(float(env.base_pos[0, 1] - env.start_pos[0, 1])) < 0.05  # env 0 starts again in its lane
+
+
 def test_builtin_types_are_registered():
     assert {"highland", "barrier", "tunnel", "crack"} <= set(OBSTACLE_TYPES)
 

@@ -4,8 +4,9 @@ Every env gets one obstacle at a level drawn uniformly over the train (default) 
 forward command of ``--speed`` m/s along the obstacle, no noise and no pushes, and one episode of
 ``--episode_s`` seconds. An env succeeds when its base passes the obstacle's goal line (past the far edge; on top
 of a highland) before it falls. Also reported: the mean displacement towards the goal line, as a fraction (the
-paper's "average displacement"), and how many envs fell before the time-out, and of those how many by a
-termination contact (e.g. the base on the floor) rather than by tilting over. Prints JSON.
+paper's "average displacement"), how many envs ended before the time-out (``fall_rate``: fell, or left the lane), and
+of those how many by a termination contact (e.g. the base on the floor) and how many by leaving the lane (going around
+the obstacle, ``obstacles.lane_half_width``). Prints JSON.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ def success_rates(env, policy, steps: int) -> dict:
     passed = torch.zeros_like(alive)
     fell = torch.zeros_like(alive)
     fell_by_contact = torch.zeros_like(alive)
+    left_lane = torch.zeros_like(alive)
     obs = env.get_observations()
     recurrent = getattr(policy, "is_recurrent", False)
     if recurrent:
@@ -49,6 +51,7 @@ def success_rates(env, policy, steps: int) -> dict:
         falls = alive & dones & ~extras["time_outs"]
         fell |= falls
         fell_by_contact |= falls & env.contact_fall_buf
+        left_lane |= falls & env.left_lane_buf
         alive &= ~dones
     frac = ((best - x0) / (goal - x0)).clamp(0.0, 1.0)
     out = {}
@@ -59,6 +62,7 @@ def success_rates(env, policy, steps: int) -> dict:
             "mean_displacement": round(float(frac[mine].mean()), 4),
             "fall_rate": round(float(fell[mine].float().mean()), 4),
             "fell_by_contact": round(float(fell_by_contact[mine].float().mean()), 4),
+            "left_lane": round(float(left_lane[mine].float().mean()), 4),
             "envs": int(mine.sum()),
         }
     return out

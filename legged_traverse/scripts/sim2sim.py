@@ -110,7 +110,9 @@ def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: f
     d.ctrl[:] = meta["default_joint_pos"]
     ctl = Controller(onnx_path, meta)
     cmd = meta["commands"]
-    max_x, fell = float(d.qpos[0]), False
+    max_x, fell, left_lane = float(d.qpos[0]), False, False
+    lane = meta.get("lane_half_width")  # policy.json files exported before the lane rule have none
+    y0 = float(d.qpos[1])
     for _ in range(int(seconds * meta["control_hz"])):
         w, x, y, z = d.qpos[3:7]
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
@@ -122,12 +124,16 @@ def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: f
         if not np.isfinite(d.qpos).all() or 1 - 2 * (x * x + y * y) < 0.5:  # tilted past 60 degrees
             fell = True
             break
+        if lane is not None and abs(float(d.qpos[1]) - y0) > lane:  # went around the obstacle
+            left_lane = True
+            break
         max_x = max(max_x, float(d.qpos[0]))
     return {
-        "passed": (not fell) and max_x >= goal_x,
+        "passed": (not fell) and (not left_lane) and max_x >= goal_x,
         "max_x": round(max_x, 3),
         "goal_x": round(goal_x, 3),
         "fell": fell,
+        "left_lane": left_lane,
     }
 
 
@@ -164,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     for name, r in results.items():
-        verdict = "got through" if r["passed"] else ("fell" if r["fell"] else "did not get through")
+        failure = "fell" if r["fell"] else ("left the lane" if r["left_lane"] else "did not get through")
+        verdict = "got through" if r["passed"] else failure
         print(f"{name:>10}: {verdict} (max x {r['max_x']:.2f} m, goal {r['goal_x']:.2f} m)")
     print(json.dumps(results))
     return 0

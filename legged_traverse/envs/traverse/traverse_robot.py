@@ -29,6 +29,8 @@ class LeggedTraverse(LeggedRobot):
     def _validate_cfg(self) -> None:
         super()._validate_cfg()
         make_obstacles(self.cfg.obstacles)  # unknown names / bad proportions / reversed ranges fail at start-up
+        if not float(self.cfg.obstacles.lane_half_width) > 0.0:
+            raise ValueError(f"obstacles.lane_half_width must be positive, got {self.cfg.obstacles.lane_half_width}")
         cd = self.cfg.collision_domain
         collision.grid_offsets(tuple(cd.size), float(cd.resolution))
 
@@ -60,6 +62,7 @@ class LeggedTraverse(LeggedRobot):
         self.slot_geoms = torch.tensor(self.scene.slot_geoms, device=dev, dtype=torch.long)
         self.commanded_distance = torch.zeros(self.num_envs, device=dev)
         self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
+        self.left_lane_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
 
     # ------------------------------------------------------------------ state
@@ -85,6 +88,14 @@ class LeggedTraverse(LeggedRobot):
     def _update_state(self) -> None:
         super()._update_state()
         self.commanded_distance += torch.norm(self.commands[:, :2], dim=1) * self.policy_dt
+
+    def _check_termination(self) -> None:
+        """Falls and time-outs, and leaving the lane: the base more than ``obstacles.lane_half_width`` sideways from its
+        start (going around the obstacle instead of over, under or through it)."""
+        super()._check_termination()
+        sideways = (self.base_pos[:, 1] - self.start_pos[:, 1]).abs()
+        self.left_lane_buf = sideways > float(self.cfg.obstacles.lane_half_width)
+        self.reset_buf |= self.left_lane_buf
 
     def _step_log(self) -> dict[str, torch.Tensor]:
         log = super()._step_log()
@@ -146,6 +157,7 @@ class LeggedTraverse(LeggedRobot):
 
     def _log_episodes(self, env_ids: torch.Tensor) -> None:
         super()._log_episodes(env_ids)
+        self.extras["log"]["left_lane"] = self.left_lane_buf[env_ids].float().mean()  # share of the finished episodes
         # Distance made good over distance commanded, among episodes that were commanded to go somewhere (a
         # standing command has no ratio; without the mask one such reset logged a drift of cm over ~0 m).
         commanded = self.commanded_distance[env_ids]
