@@ -84,8 +84,8 @@ def test_a_robot_that_went_around_the_obstacle_does_not_pass():
     goal = env.course.obstacles[highland].goal_x(float(env.cfg.obstacles.start_x))
 
     def beside_then_stand(obs):
-        if int(env.episode_length_buf[first]) == 0:  # first step: past the line, but on the floor beside the platform
-            env.sim.qpos[first, 0] = goal + 0.2
+        if int(env.episode_length_buf[first]) == 0:  # first step: on the floor beside the platform, short of the line
+            env.sim.qpos[first, 0] = goal - 0.2
             env.sim.qpos[first, 1] = 2.0
         return torch.zeros(env.num_envs, env.num_actions)
 

@@ -161,6 +161,19 @@ def test_going_around_the_obstacle_ends_the_episode_and_costs_a_fall():
     assert abs(float(env.base_pos[0, 1] - env.start_pos[0, 1])) < 0.05  # env 0 starts again in its lane
 
 
+def test_past_the_goal_line_the_lane_no_longer_holds():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 2
+    env = task_registry.make_env("go2_traverse", cfg, verbose=False)
+    lane = float(cfg.obstacles.lane_half_width)
+    env.sim.qpos[:, 0] = env.course.goal_x + 1.0  # both past the line, on the floor (a highland's line is on top)
+    env.sim.qpos[:, 1] = env.start_pos[:, 1] + lane + 0.5
+    env.course.centers[:] = 50.0  # no obstacle under them
+    env._write_slot_geometry(torch.arange(2))
+    _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
+    assert dones.tolist() == [False, False]
+
+
 def test_builtin_types_are_registered():
     assert {"highland", "barrier", "tunnel", "crack"} <= set(OBSTACLE_TYPES)
 

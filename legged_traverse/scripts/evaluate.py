@@ -28,8 +28,7 @@ from legged_traverse.utils.runs import resolve_checkpoint
 def success_rates(env, policy, steps: int) -> dict:
     """Roll out one episode per env; per obstacle type, the success rate and mean normalised displacement."""
     course = env.course
-    start = float(env.cfg.obstacles.start_x)
-    goal = torch.tensor([o.goal_x(start) for o in course.obstacles], device=env.device)[course.type_idx]
+    goal = course.goal_x
     x0 = env.base_pos[:, 0].clone()
     best = x0.clone()
     alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)

@@ -124,7 +124,7 @@ def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: f
         if not np.isfinite(d.qpos).all() or 1 - 2 * (x * x + y * y) < 0.5:  # tilted past 60 degrees
             fell = True
             break
-        if lane is not None and abs(float(d.qpos[1]) - y0) > lane:  # went around the obstacle
+        if lane is not None and d.qpos[0] < goal_x and abs(float(d.qpos[1]) - y0) > lane:  # went around it
             left_lane = True
             break
         max_x = max(max_x, float(d.qpos[0]))

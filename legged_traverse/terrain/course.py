@@ -69,6 +69,8 @@ class ObstacleCourse:
         edges = torch.cumsum(weights, 0).to(device)
         frac = (torch.arange(num_envs, device=device, dtype=torch.float) + 0.5) / num_envs
         self.type_idx = torch.searchsorted(edges, frac).clamp(max=len(self.obstacles) - 1)
+        goals = torch.tensor([o.goal_x(float(c.start_x)) for o in self.obstacles], device=device)
+        self.goal_x = goals[self.type_idx]  # x past which each env's obstacle counts as traversed (types are fixed)
         self.level = torch.randint(0, int(c.max_init_level) + 1, (num_envs,), device=device)
         self.side = torch.ones(num_envs, device=device)
         self._parked_center = torch.tensor(PARKED_CENTER, device=device)

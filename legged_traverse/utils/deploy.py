@@ -45,7 +45,7 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
     }
     if hasattr(env, "course"):
         meta["obstacles"] = obstacle_geometry(env)
-        meta["lane_half_width"] = float(c.obstacles.lane_half_width)  # sideways from the start: failed
+        meta["lane_half_width"] = float(c.obstacles.lane_half_width)  # sideways, before the goal line: failed
     return meta
 
 

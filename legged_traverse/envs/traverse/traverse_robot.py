@@ -91,10 +91,12 @@ class LeggedTraverse(LeggedRobot):
 
     def _check_termination(self) -> None:
         """Falls and time-outs, and leaving the lane: the base more than ``obstacles.lane_half_width`` sideways from its
-        start (going around the obstacle instead of over, under or through it)."""
+        start before it has passed the obstacle's goal line, i.e. going around the obstacle instead of over, under or
+        through it. Past the line the lane no longer holds: a blind robot drifts sideways over a long episode."""
         super()._check_termination()
         sideways = (self.base_pos[:, 1] - self.start_pos[:, 1]).abs()
-        self.left_lane_buf = sideways > float(self.cfg.obstacles.lane_half_width)
+        before_goal = self.base_pos[:, 0] < self.course.goal_x
+        self.left_lane_buf = before_goal & (sideways > float(self.cfg.obstacles.lane_half_width))
         self.reset_buf |= self.left_lane_buf
 
     def _step_log(self) -> dict[str, torch.Tensor]:
