@@ -50,6 +50,15 @@ def test_shipped_flat_policy_walks_in_plain_mujoco(tmp_path):
     result = json.loads(out.stdout.strip().splitlines()[-1])["flat"]
     assert result["passed"] and not result["fell"] and result["max_x"] > 3.0  # ~0.8 m/s for 6 s
 
+    narrow = tmp_path / "narrow"  # the same walk, judged with a lane no robot stays in: it fails by leaving it
+    narrow.mkdir()
+    for f in ("policy.onnx", "policy.onnx.data"):
+        shutil.copy(exported / f, narrow / f)
+    (narrow / "policy.json").write_text(json.dumps({**meta, "lane_half_width": 1e-4}))
+    out = sim2sim("--policy", str(narrow / "policy.onnx"), "--obstacle", "none", "--seconds", "6")
+    result = json.loads(out.stdout.strip().splitlines()[-1])["flat"]
+    assert result["left_lane"] and not result["passed"] and "left the lane" in out.stdout
+
     bad = tmp_path / "bad"
     bad.mkdir()
     shutil.copy(exported / "policy.onnx", bad / "policy.onnx")
@@ -83,6 +92,7 @@ def test_student_export_runs_on_every_obstacle_and_teacher_is_refused(tmp_path):
     meta = json.loads((exported / "policy.json").read_text())
     assert meta["inputs"] == ["obs", "history_in", "h_in"] and meta["observation"]["history_length"] == 10
     assert set(meta["obstacles"]) == {"highland", "barrier", "tunnel", "crack"}
+    assert meta["lane_half_width"] == 0.75
     out = sim2sim("--policy", str(exported / "policy.onnx"), "--obstacle", "all", "--seconds", "1")
     results = json.loads(out.stdout.strip().splitlines()[-1])
     assert set(results) == {"highland", "barrier", "tunnel", "crack"}

@@ -26,10 +26,10 @@ class Go2TraverseCfg(Go2FlatCfg):
         start_x = 1.2  # [m] front edge of the obstacle ahead of the spawn point
         curriculum = True
         travel_fraction_up = 0.5  # travelled > this x commanded distance -> harder, else easier
-        # [m] An episode ends, as a failure, once the base is farther than this sideways from where it started: each
-        # world holds one obstacle on open ground, and without a lane the teacher learned to walk around the highland,
-        # the tunnel and the crack. Narrower than each of them (less a robot's half width), wide enough to sidestep a
-        # barrier. docs/lane.md
+        # [m] An episode ends, as a failure, if the base gets farther than this sideways from where it started before
+        # it passes the obstacle's goal line: each world holds one obstacle on open ground, and without a lane the
+        # teacher learned to walk around the highland, the tunnel and the crack. Narrower than each of them (less a
+        # robot's half width), wide enough to sidestep a barrier. docs/lane.md
         lane_half_width = 0.75
 
     class collision_domain:
