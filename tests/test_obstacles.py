@@ -112,11 +112,7 @@ def test_bad_configs_fail_when_the_task_starts():
     cfg.obstacles.proportions = {"lava": 1.0}
     with pytest.raises(KeyError, match="lava"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
-
-
-def test_a_lane_of_no_width_fails_when_the_task_starts():
-    cfg, _ = task_registry.make_cfgs("go2_traverse")
-    cfg.env.num_envs = 1
+    cfg.obstacles.proportions = {"tunnel": 1.0}
     cfg.obstacles.lane_half_width = 0.0
     with pytest.raises(ValueError, match="lane_half_width must be positive"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
