@@ -149,14 +149,15 @@ class ObstacleCourse:
 
     def record_episodes(self, env_ids: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
         """Fold the episodes of ``env_ids`` that ``finished`` (not the start-up reset) into each type's smoothed fall
-        rate (``fell``: ended by a fall, not a time-out); types with no finished episode keep theirs. No host sync."""
+        rate (``fell``: ended before the time-out, by a fall or, in ``LeggedTraverse``, by leaving the lane); types with
+        no finished episode keep theirs. No host sync."""
         onehot = self._type_onehot[:, env_ids] * finished.float()
         count = onehot.sum(dim=1)
         rate = (onehot @ fell.float()) / count.clamp(min=1.0)
         self.fall_rate += torch.where(count > 0, FALL_RATE_SMOOTHING * (rate - self.fall_rate), 0.0)
 
     def fall_rate_per_type(self) -> dict[str, torch.Tensor]:
-        """Smoothed fraction of each type's episodes that end in a fall (for logging)."""
+        """Smoothed fraction of each type's episodes that end before the time-out (for logging)."""
         return {name: self.fall_rate[k] for k, name in enumerate(self.names)}
 
     def mean_level_per_type(self) -> dict[str, torch.Tensor]:
