@@ -77,7 +77,12 @@ def one_line_error(p: subprocess.CompletedProcess) -> str:
 def trained(tmp_path_factory):
     logs = tmp_path_factory.mktemp("logs")
     p = ok(
-        cli("train.py", "--task", TASK, "--num_envs", "4", "--max_iterations", "2", "--run_name", "ci", logs_root=logs)
+        cli(
+            "train.py",
+            *("--task", TASK, "--num_envs", "4", "--max_iterations", "2", "--run_name", "ci"),
+            *("--set", "env.rewards.scales.feet_air_time=2.5", "--set", "train.algorithm.entropy_coef=0.003"),
+            logs_root=logs,
+        )
     )
     runs = list_runs(str(logs / TASK))
     assert len(runs) == 1, runs
@@ -132,6 +137,9 @@ def test_train_writes_run_dir(trained):
     assert env_cfg["task"] == TASK and env_cfg["env"]["num_envs"] == 4
     train_cfg = json.loads((run / "train_cfg.json").read_text())
     assert train_cfg["runner"]["max_iterations"] == 2 and train_cfg["runner"]["run_name"] == "ci"
+    # --set reached the run and its saved configs
+    assert env_cfg["rewards"]["scales"]["feet_air_time"] == 2.5
+    assert train_cfg["algorithm"]["entropy_coef"] == 0.003
 
     ckpt = torch.load(run / "model_1.pt", weights_only=False, map_location="cpu")
     assert ckpt["iter"] == 1 and "actor_state_dict" in ckpt and "optimizer_state_dict" in ckpt
@@ -193,6 +201,8 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
     "play-unknown-task": ("play.py", ["--task", "nope"], "unknown task 'nope'"),
     "num-envs-0": ("train.py", ["--num_envs", "0"], "--num_envs"),
     "time-limit-0": ("train.py", ["--time_limit", "0"], "--time_limit"),
+    "set-unknown-key": ("train.py", ["--set", "env.rewards.scalez.x=1"], "unknown config key 'rewards.scalez'"),
+    "set-no-target": ("train.py", ["--set", "rewards.scales.x=1"], "expected env.<path>=<value>"),
     "resume-missing-run": ("train.py", ["--resume", "--load_run", "nope"], "run 'nope' not found"),
     "missing-run": ("play.py", ["--load_run", "nope"], "run 'nope' not found"),
     "missing-checkpoint": ("play.py", ["--load_run", FAKE_RUN, "--checkpoint", "7"], "model_7.pt"),

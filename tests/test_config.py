@@ -5,7 +5,13 @@ from __future__ import annotations
 import pytest
 import torch
 
-from legged_traverse.utils.config import class_to_dict, instantiate, is_config_node, update_class_from_dict
+from legged_traverse.utils.config import (
+    class_to_dict,
+    instantiate,
+    is_config_node,
+    set_dotted,
+    update_class_from_dict,
+)
 
 
 def _make_cfgs() -> tuple[type, type]:
@@ -248,3 +254,38 @@ def test_instantiate_from_instance_copies() -> None:
     assert a.env.obs_dims == [48, 187]
     with pytest.raises(TypeError):
         instantiate(5)
+
+
+def test_set_dotted_sets_one_setting_of_an_instance_only() -> None:
+    Base, _ = _make_cfgs()
+    c = instantiate(Base)
+    set_dotted(c, "rewards.scales.torques", -2)  # an int may replace a float
+    set_dotted(c, "env.obs_dims", [1, 2])
+    assert c.rewards.scales.torques == -2 and c.env.obs_dims == [1, 2]
+    assert Base.rewards.scales.torques == -1e-5 and Base.env.obs_dims == [48, 187]
+
+
+def test_set_dotted_adds_a_reward_scale_but_no_other_setting() -> None:
+    c = instantiate(_make_cfgs()[0])
+    set_dotted(c, "rewards.scales.feet_air_time", 1.0)
+    assert class_to_dict(c)["rewards"]["scales"]["feet_air_time"] == 1.0
+    with pytest.raises(KeyError, match=r"unknown config key 'env.num_env' \(did you mean: env.num_envs\?\)"):
+        set_dotted(c, "env.num_env", 8)
+    with pytest.raises(KeyError, match="'reward'"):
+        set_dotted(c, "reward.scales.x", 1.0)
+
+
+@pytest.mark.parametrize(
+    "path, value, message",
+    [
+        ("rewards.scales", 1.0, "is a group"),
+        ("env.num_envs.x", 1, "is a setting, not a group"),
+        ("env.num_envs", "many", "holds a int"),
+        ("seed", True, "holds a int"),
+        ("env.obs_dims", 3, "holds a list"),
+    ],
+)
+def test_set_dotted_rejects_groups_and_wrong_types(path, value, message) -> None:
+    c = instantiate(_make_cfgs()[0])
+    with pytest.raises((KeyError, ValueError), match=message):
+        set_dotted(c, path, value)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import ast
 import functools
 import os
 import random
@@ -10,6 +11,8 @@ import sys
 
 import numpy as np
 import torch
+
+from legged_traverse.utils.config import set_dotted
 
 
 def _user_errors() -> tuple[type[BaseException], ...]:
@@ -40,7 +43,29 @@ def base_parser(description: str) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--device", default=None, help="cuda:0 or cpu (default: cuda:0 when available)")
     p.add_argument("--logs_root", default=None, help="where logs/ lives (default: the repository's logs/)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config setting, repeatable: env.<path> or train.<path>, e.g. "
+        "env.rewards.scales.feet_air_time=1.0 or train.algorithm.entropy_coef=0.005 (a Python literal, else a "
+        "string). Saved in the run's env_cfg.json / train_cfg.json; give it again with --resume",
+    )
     return p
+
+
+def parse_setting(text: str) -> tuple[str, str, object]:
+    """``env.rewards.scales.x=1.0`` -> ("env", "rewards.scales.x", 1.0). The value is a Python literal or a string."""
+    key, sep, raw = text.partition("=")
+    target, dot, path = key.strip().partition(".")
+    if not sep or target not in ("env", "train") or not dot or not path:
+        raise ValueError(f"--set {text!r}: expected env.<path>=<value> or train.<path>=<value>")
+    try:
+        value = ast.literal_eval(raw.strip())
+    except (ValueError, SyntaxError):
+        value = raw.strip()
+    return target, path, value
 
 
 def default_device(requested: str | None) -> str:
@@ -78,6 +103,9 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
         r.load_run = args.load_run
     if args.checkpoint is not None:
         r.checkpoint = args.checkpoint
+    for text in getattr(args, "set", None) or []:
+        target, path, value = parse_setting(text)
+        set_dotted(env_cfg if target == "env" else train_cfg, path, value)
 
 
 def seed_everything(seed: int) -> None:

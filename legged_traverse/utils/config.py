@@ -31,7 +31,7 @@ import inspect
 import os
 from typing import Any, TypeVar
 
-__all__ = ["class_to_dict", "instantiate", "is_config_node", "update_class_from_dict"]
+__all__ = ["class_to_dict", "instantiate", "is_config_node", "set_dotted", "update_class_from_dict"]
 
 T = TypeVar("T")
 
@@ -227,3 +227,53 @@ def instantiate(cfg_cls: type[T] | T) -> T:
     if not is_config_node(cfg_cls):
         raise TypeError(f"instantiate expects a config class or instance, got {type(cfg_cls).__name__}")
     return _instantiate_node(cfg_cls, {})
+
+
+# Groups whose settings are names chosen by the user (reward terms): a new name may be added to them.
+OPEN_GROUPS = ("scales",)
+
+
+def set_dotted(cfg: Any, path: str, value: Any) -> None:
+    """Sets one setting of a config *instance* by its dotted path, e.g. ``rewards.scales.feet_air_time``.
+
+    Every group on the path and the setting itself must exist, except that a new setting may be added to a group
+    named in :data:`OPEN_GROUPS` (a reward scale: the reward registry checks its name). A number may replace a
+    number (a bool only a bool); otherwise the new value must have the old one's type (or the old one must be ``None``).
+
+    Args:
+        cfg: A config instance, made by :func:`instantiate`.
+        path: Dotted path below ``cfg``.
+        value: The new value.
+
+    Raises:
+        KeyError: A name on the path does not exist (the message suggests close names).
+        ValueError: The path names a group, or the value's type does not fit the setting.
+    """
+    *groups, leaf = path.split(".")
+    node, where = cfg, []
+    for name in groups + [leaf]:
+        valid = _public_names(node)
+        is_leaf = len(where) == len(groups)
+        if name not in valid and not (is_leaf and where and where[-1] in OPEN_GROUPS):
+            close = difflib.get_close_matches(name, valid, n=3)
+            hint = f" (did you mean: {', '.join('.'.join(where + [c]) for c in close)}?)" if close else ""
+            raise KeyError(f"unknown config key '{'.'.join(where + [name])}'{hint}")
+        if is_leaf:
+            break
+        node = getattr(node, name)
+        where.append(name)
+        if not is_config_node(node):
+            raise KeyError(f"config key '{'.'.join(where)}' is a setting, not a group: '{path}' goes below it")
+    old = getattr(node, leaf, None)
+    if is_config_node(old):
+        raise ValueError(f"config key '{path}' is a group; set one of its fields ({', '.join(_public_names(old))})")
+    def is_number(v: Any) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    if old is None or isinstance(old, bool) or isinstance(value, bool):
+        fits = old is None or isinstance(old, bool) == isinstance(value, bool)
+    else:
+        fits = (is_number(old) and is_number(value)) or isinstance(value, type(old))
+    if not fits:
+        raise ValueError(f"config key '{path}' holds a {type(old).__name__} ({old!r}); got {value!r}")
+    setattr(node, leaf, value)
