@@ -267,6 +267,7 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
     old = getattr(node, leaf, None)
     if is_config_node(old):
         raise ValueError(f"config key '{path}' is a group; set one of its fields ({', '.join(_public_names(old))})")
+
     def is_number(v: Any) -> bool:
         return isinstance(v, (int, float)) and not isinstance(v, bool)
 
