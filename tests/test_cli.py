@@ -182,6 +182,14 @@ def test_resume_starts_from_loaded_iteration(trained, resumed):
     assert checkpoints(str(trained.run_dir)) == [0, 1]  # the resumed-from run is left alone
 
 
+def test_resume_without_the_runs_set_says_what_differs(resumed):
+    # The trained run had --set feet_air_time=2.5 and entropy_coef=0.003; the resume gave neither.
+    notes = [ln for ln in resumed.proc.stdout.splitlines() if ln.startswith("note: resuming with a setting")]
+    assert any("rewards.scales.feet_air_time: 2.5 -> 1.0" in ln for ln in notes), notes
+    assert any("algorithm.entropy_coef: 0.003 -> 0.01" in ln for ln in notes), notes
+    assert len(notes) == 2, notes  # num_envs, run names and max_iterations may differ without a note
+
+
 def test_latest_run_skips_runs_without_checkpoints(tmp_path):
     from legged_traverse.utils.runs import resolve_checkpoint
 

@@ -6,6 +6,7 @@ Multi-GPU: ``torchrun --nproc_per_node=K train.py --task=go2_traverse --distribu
 
 from __future__ import annotations
 
+import json
 import os
 
 import legged_traverse
@@ -13,7 +14,7 @@ import legged_traverse.envs  # noqa: F401  (registers the built-in tasks)
 from legged_traverse.envs.base_config import RESOURCES_DIR
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
-from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.config import class_to_dict, differences
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runner_factory import make_runner, runner_class
@@ -35,6 +36,8 @@ def train(args):
     if r.resume:  # resolve and read before creating anything, so a missing or corrupt checkpoint fails fast
         resume_path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
         load_checkpoint_file(resume_path, required_key=runner_class(train_cfg).checkpoint_key)
+        if ranks.is_main:
+            warn_config_drift(os.path.dirname(resume_path), env_cfg, train_cfg)
     teacher_path = None
     if not r.resume and hasattr(train_cfg, "teacher"):  # a student run starts from a trained teacher
         teacher_path = resolve_teacher(
@@ -68,6 +71,29 @@ def train(args):
     finally:
         shutdown()
     return log_dir, runner
+
+
+# The groups whose change alters what a resumed run learns; the rest (num_envs, run names, ...) may differ freely.
+DRIFT_GROUPS = {
+    "env_cfg.json": ("rewards", "obstacles", "commands", "domain_rand"),
+    "train_cfg.json": ("algorithm",),
+}
+
+
+def warn_config_drift(run_dir: str, env_cfg, train_cfg) -> None:
+    """On --resume the config is the task's (plus --set), not the run's: say which learning settings now differ."""
+    for name, cfg in (("env_cfg.json", env_cfg), ("train_cfg.json", train_cfg)):
+        path = os.path.join(run_dir, name)
+        if not os.path.isfile(path):
+            continue
+        try:
+            with open(path) as f:
+                saved = json.load(f)
+        except (OSError, ValueError) as e:
+            print(f"note: could not read {path} to compare settings ({e})")
+            continue
+        for line in differences(saved, class_to_dict(cfg), DRIFT_GROUPS[name]):
+            print(f"note: resuming with a setting that differs from the run's {name}: {line}")
 
 
 @one_line_errors

@@ -31,7 +31,7 @@ import inspect
 import os
 from typing import Any, TypeVar
 
-__all__ = ["class_to_dict", "instantiate", "is_config_node", "set_dotted", "update_class_from_dict"]
+__all__ = ["class_to_dict", "differences", "instantiate", "is_config_node", "set_dotted", "update_class_from_dict"]
 
 T = TypeVar("T")
 
@@ -278,3 +278,43 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
     if not fits:
         raise ValueError(f"config key '{path}' holds a {type(old).__name__} ({old!r}); got {value!r}")
     setattr(node, leaf, value)
+
+
+def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
+    """Settings of ``groups`` (dotted paths) that differ between two config dicts, as ``path: saved -> now`` lines.
+
+    Used when a run is resumed: the config is rebuilt from the task (and ``--set``), not read from the run, so a
+    reward scale the run was trained with can silently go missing. Values compare after a JSON round trip (tuples are
+    lists), a setting present on one side only shows ``(none)`` on the other.
+
+    Args:
+        saved: The run's config dict (its ``env_cfg.json`` / ``train_cfg.json``).
+        now: The config about to be used, as from :func:`class_to_dict`.
+        groups: Dotted paths of the groups to compare, e.g. ``("rewards.scales",)``.
+
+    Returns:
+        One line per differing setting, sorted.
+    """
+    import json
+
+    def at(d: Any, path: str) -> Any:
+        for name in path.split("."):
+            d = d.get(name, {}) if isinstance(d, dict) else {}
+        return d
+
+    def leaves(d: Any, prefix: str) -> dict[str, Any]:
+        if not isinstance(d, dict):
+            return {prefix: d}
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out.update(leaves(v, f"{prefix}.{k}"))
+        return out
+
+    now = json.loads(json.dumps(now, default=str))
+    lines = []
+    for g in groups:
+        a, b = leaves(at(saved, g), g), leaves(at(now, g), g)
+        for path in sorted(set(a) | set(b)):
+            if a.get(path, "(none)") != b.get(path, "(none)"):
+                lines.append(f"{path}: {a.get(path, '(none)')} -> {b.get(path, '(none)')}")
+    return lines
