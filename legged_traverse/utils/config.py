@@ -28,6 +28,7 @@ import copy
 import difflib
 import enum
 import inspect
+import json
 import os
 from typing import Any, TypeVar
 
@@ -295,7 +296,6 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
     Returns:
         One line per differing setting, sorted.
     """
-    import json
 
     def at(d: Any, path: str) -> Any:
         for name in path.split("."):
