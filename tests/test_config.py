@@ -7,6 +7,7 @@ import torch
 
 from legged_traverse.utils.config import (
     class_to_dict,
+    differences,
     instantiate,
     is_config_node,
     set_dotted,
@@ -289,3 +290,14 @@ def test_set_dotted_rejects_groups_and_wrong_types(path, value, message) -> None
     c = instantiate(_make_cfgs()[0])
     with pytest.raises((KeyError, ValueError), match=message):
         set_dotted(c, path, value)
+
+
+def test_differences_lists_changed_added_and_missing_settings_of_the_groups_only() -> None:
+    saved = {"rewards": {"scales": {"a": 1.0, "b": [1, 2], "gone": 3.0}}, "env": {"num_envs": 8}}
+    now = {"rewards": {"scales": {"a": 2.0, "b": (1, 2), "new": 0.5}}, "env": {"num_envs": 4096}}
+    assert differences(saved, now, ("rewards",)) == [
+        "rewards.scales.a: 1.0 -> 2.0",
+        "rewards.scales.gone: 3.0 -> (none)",
+        "rewards.scales.new: (none) -> 0.5",
+    ]  # a tuple equals the list it was saved as; env is not compared
+    assert differences(saved, saved, ("rewards", "env")) == []
