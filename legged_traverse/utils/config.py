@@ -157,9 +157,7 @@ def update_class_from_dict(obj: Any, d: dict[str, Any], _prefix: str = "") -> No
     for key, value in d.items():
         path = f"{_prefix}.{key}" if _prefix else str(key)
         if not isinstance(key, str) or key not in valid:
-            close = difflib.get_close_matches(str(key), valid, n=3)
-            hint = f" (did you mean: {', '.join(close)}?)" if close else ""
-            raise KeyError(f"unknown config key '{path}'{hint}")
+            raise _unknown_key(path, str(key), valid)
         current = getattr(obj, key)
         if is_config_node(current):
             if isinstance(value, dict):
@@ -230,6 +228,13 @@ def instantiate(cfg_cls: type[T] | T) -> T:
     return _instantiate_node(cfg_cls, {})
 
 
+def _unknown_key(path: str, name: str, valid: list[str], prefix: list[str] | None = None) -> KeyError:
+    """The error for a config key that does not exist, suggesting close names (as dotted paths below ``prefix``)."""
+    close = difflib.get_close_matches(name, valid, n=3)
+    hint = f" (did you mean: {', '.join('.'.join((prefix or []) + [c]) for c in close)}?)" if close else ""
+    return KeyError(f"unknown config key '{path}'{hint}")
+
+
 # Groups whose settings are names chosen by the user (reward terms): a new name may be added to them.
 OPEN_GROUPS = ("scales",)
 
@@ -251,20 +256,16 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
         ValueError: The path names a group, or the value's type does not fit the setting.
     """
     *groups, leaf = path.split(".")
-    node, where = cfg, []
-    for name in groups + [leaf]:
-        valid = _public_names(node)
-        is_leaf = len(where) == len(groups)
-        if name not in valid and not (is_leaf and where and where[-1] in OPEN_GROUPS):
-            close = difflib.get_close_matches(name, valid, n=3)
-            hint = f" (did you mean: {', '.join('.'.join(where + [c]) for c in close)}?)" if close else ""
-            raise KeyError(f"unknown config key '{'.'.join(where + [name])}'{hint}")
-        if is_leaf:
-            break
+    node = cfg
+    for i, name in enumerate(groups):
+        here = ".".join(groups[: i + 1])
+        if name not in _public_names(node):
+            raise _unknown_key(here, name, _public_names(node), prefix=groups[:i])
         node = getattr(node, name)
-        where.append(name)
         if not is_config_node(node):
-            raise KeyError(f"config key '{'.'.join(where)}' is a setting, not a group: '{path}' goes below it")
+            raise KeyError(f"config key '{here}' is a setting, not a group: '{path}' goes below it")
+    if leaf not in _public_names(node) and not (groups and groups[-1] in OPEN_GROUPS):
+        raise _unknown_key(path, leaf, _public_names(node), prefix=groups)
     old = getattr(node, leaf, None)
     if is_config_node(old):
         raise ValueError(f"config key '{path}' is a group; set one of its fields ({', '.join(_public_names(old))})")
