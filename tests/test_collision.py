@@ -175,6 +175,7 @@ def test_foot_on_the_highland_riser_and_on_its_top():
     feet = env2.link_obstacle_force[0, env2.feet_idx]
     assert (feet > 1.0).all()  # the feet do press on the obstacle...
     assert not env2.collision_labels[0, env2.feet_idx].any()  # ...but that is ground, not collision
+    assert not env2.feet_air_time[0].any()  # and, like the ground, contact: no foot is in the air
 
 
 def test_collision_domain_sees_the_obstacle_ahead():

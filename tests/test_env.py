@@ -96,6 +96,25 @@ def test_stands_under_pd_for_5_seconds():
     assert float(env.projected_gravity[:, 2].max()) < -0.98
 
 
+def test_feet_positions_and_velocities_follow_the_foot_bodies():
+    env = make(n=2, quiet_dr=True)
+    foot = [env.scene.model.body(f).id for f in env.cfg.asset.foot_bodies]
+    for _ in range(3):
+        env.step(torch.zeros(2, env.num_actions))
+    before = env.sim.data_view("xpos")[:, foot].clone()
+    env.sim.qvel[:, 0] = 1.0  # slide the whole robot forward
+    env.step(torch.zeros(2, env.num_actions))
+    after = env.sim.data_view("xpos")[:, foot]
+    torch.testing.assert_close(env.feet_pos, after)
+    torch.testing.assert_close(env.feet_vel, (after - before) / env.policy_dt)
+    assert float(env.feet_vel[..., 0].min()) > 0.3  # it moved forward
+    env.episode_length_buf[0] = env.max_episode_length - 1  # world 0 times out and restarts elsewhere
+    env.step(torch.zeros(2, env.num_actions))
+    env.step(torch.zeros(2, env.num_actions))  # its first step: no velocity from the jump back to the spawn point
+    assert torch.equal(env.feet_vel[0], torch.zeros_like(env.feet_vel[0]))
+    assert env.feet_vel[1].abs().sum() > 0
+
+
 def test_upside_down_robot_terminates_and_resets():
     env = make(n=2, quiet_dr=True)
     env.sim.qpos[0, 2] = 0.25

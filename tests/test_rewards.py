@@ -39,6 +39,8 @@ def make_state(n: int = N, **overrides) -> types.SimpleNamespace:
         penalized_contact_force=torch.zeros(n, PEN),
         feet_air_time_at_touchdown=torch.zeros(n, FEET),
         feet_first_contact=torch.zeros(n, FEET),
+        feet_pos=torch.zeros(n, FEET, 3),
+        feet_vel=torch.zeros(n, FEET, 3),
         reset_buf=torch.zeros(n, dtype=torch.bool),
         time_out_buf=torch.zeros(n, dtype=torch.bool),
     )
@@ -66,6 +68,8 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
         penalized_contact_force=r(n, PEN).abs() * 3,
         feet_air_time_at_touchdown=r(n, FEET).abs(),
         feet_first_contact=(r(n, FEET) > 0).float(),
+        feet_pos=r(n, FEET, 3) * 0.1,
+        feet_vel=r(n, FEET, 3),
         reset_buf=r(n) > 0,
         time_out_buf=r(n) > 0,
     )
@@ -121,6 +125,23 @@ def test_feet_air_time():
     # no foot touching down: no reward even when walking
     s.feet_first_contact = torch.zeros(N, FEET)
     close(REWARDS["feet_air_time"](s), [0.0] * N)
+
+
+def test_feet_clearance():
+    cfg = make_state().cfg
+    target = cfg.rewards.feet_clearance_target
+    assert target == 0.08
+    walk = torch.tensor([[0.5, 0.0, 0.0, 0.0]]).repeat(N, 1)
+    pos = torch.zeros(N, FEET, 3)
+    vel = torch.zeros(N, FEET, 3)
+    pos[0, 0, 2], vel[0, 0] = 0.03, torch.tensor([0.6, 0.8, 5.0])  # low and swinging at 1 m/s (z speed ignored)
+    pos[1, 1, 2], vel[1, 1, 0] = 0.12, 2.0  # swinging above the target
+    pos[2, 2, 2] = 0.02  # low but in stance (not moving)
+    pos[3, :, 2], vel[3, :, 0] = 0.05, 0.5  # every foot a little low
+    s = make_state(feet_pos=pos, feet_vel=vel, commands=walk)
+    close(REWARDS["feet_clearance"](s), [(target - 0.03) ** 2 * 1.0, 0.0, 0.0, 4 * (target - 0.05) ** 2 * 0.5])
+    s.commands = torch.zeros(N, 4)  # the command is to stand: nothing
+    close(REWARDS["feet_clearance"](s), [0.0] * N)
 
 
 # ============================================================================ regularisation
@@ -249,6 +270,7 @@ KNOWN_ANSWER_TESTS = {
     "tracking_lin_vel",
     "tracking_ang_vel",
     "feet_air_time",
+    "feet_clearance",
     "lin_vel_z",
     "ang_vel_xy",
     "orientation",

@@ -116,7 +116,7 @@ def close(actual: torch.Tensor, expected) -> None:
 def test_registers_exactly_the_new_terms_without_clobbering(rt):
     registered = {n for n, f in REWARDS.items() if f.__module__ == MODULE}
     assert registered == NEW_TERMS
-    assert len(BASE_TERMS) == 15
+    assert len(BASE_TERMS) == 16
     for name in BASE_TERMS:
         assert REWARDS[name] is getattr(base_rewards, name), f"{name} was replaced"
     for name in NEW_TERMS:

@@ -101,6 +101,7 @@ class LeggedRobotCfg:
         soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises
         base_height_target = 0.3
         feet_air_time_target = 0.5  # [s]
+        feet_clearance_target = 0.08  # [m] height of a swinging foot's centre (feet_clearance)
 
     class normalization:
         class obs_scales:

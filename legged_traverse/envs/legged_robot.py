@@ -20,7 +20,7 @@ from legged_traverse.envs import events
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
-from legged_traverse.sim.warp_sim import SimOptions, WarpSim
+from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
 from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
 
@@ -136,6 +136,7 @@ class LeggedRobot(VecEnv):
             )
 
         self.feet_idx = torch.tensor([links.index(f) for f in c.asset.foot_bodies], device=dev, dtype=torch.long)
+        self.feet_body_ids = torch.tensor(body_ids(m, list(c.asset.foot_bodies)), device=dev, dtype=torch.long)
         hips = list(getattr(c.asset, "hip_joints", []))
         unknown_hips = [h for h in hips if h not in self.joint_names]
         if unknown_hips:
@@ -160,6 +161,9 @@ class LeggedRobot(VecEnv):
         self.feet_air_time, self.feet_air_time_at_touchdown = z(n, self.num_feet), z(n, self.num_feet)
         self.feet_first_contact = z(n, self.num_feet)
         self.last_feet_contact = z(n, self.num_feet, dtype=torch.bool)
+        self.feet_pos, self.last_feet_pos = z(n, self.num_feet, 3), z(n, self.num_feet, 3)
+        self.feet_vel = z(n, self.num_feet, 3)  # finite difference over one policy step; zero on an episode's first
+        self.feet_pos_fresh = torch.ones(n, dtype=torch.bool, device=dev)
         self.episode_length_buf = z(n, dtype=torch.long)
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
@@ -257,10 +261,16 @@ class LeggedRobot(VecEnv):
         self.penalized_contact_force = self.link_floor_force[:, self.penalized_idx]
         self.feet_floor_force = self.link_floor_force[:, self.feet_idx]
         self.feet_force = forces[:, self.feet_idx]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
+        self.feet_pos = self.sim.data_view("xpos")[:, self.feet_body_ids]  # (num_envs, feet, 3) foot centres
 
     def _update_state(self) -> None:
-        """The one place where per-env memory advances (air time); reset in :meth:`reset_idx`."""
-        contact = self.feet_floor_force > self.cfg.asset.contact_force_threshold
+        """The one place where per-env memory advances (air time, foot velocity); reset in :meth:`reset_idx`."""
+        step = (self.feet_pos - self.last_feet_pos) / self.policy_dt
+        self.feet_vel = torch.where(self.feet_pos_fresh.view(-1, 1, 1), torch.zeros_like(step), step)
+        self.last_feet_pos = self.feet_pos.clone()
+        self.feet_pos_fresh[:] = False
+        # any support counts as contact: the floor, or an obstacle the task adds to feet_force (a platform's top)
+        contact = torch.norm(self.feet_force, dim=-1) > self.cfg.asset.contact_force_threshold
         filtered = contact | self.last_feet_contact
         first = (self.feet_air_time > 0.0) & filtered
         self.feet_air_time += self.policy_dt
@@ -342,6 +352,7 @@ class LeggedRobot(VecEnv):
         for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
             buf[env_ids] = 0.0
         self.last_feet_contact[env_ids] = False
+        self.feet_pos_fresh[env_ids] = True
         self.history_fresh[env_ids] = True
         self.episode_length_buf[env_ids] = 0
         for s in self.episode_sums.values():

@@ -70,6 +70,21 @@ def feet_air_time(s) -> torch.Tensor:
     return air * moving
 
 
+@reward
+def feet_clearance(s) -> torch.Tensor:
+    """Σ over feet of max(target − z, 0)² · |v_xy|: a foot moving forward or sideways below the target height.
+
+    ``z`` is the height of the foot centre above the floor (``feet_pos[..., 2]``, world frame), ``v_xy`` its horizontal
+    speed (``feet_vel``), the target ``cfg.rewards.feet_clearance_target``. A foot in stance barely moves, so only
+    swinging feet count, and a foot above the target (or up on an obstacle) costs nothing. Returned positive; zero when
+    the command is to stand. Not in legged_gym's defaults (scale 0).
+    """
+    below = torch.clamp(s.cfg.rewards.feet_clearance_target - s.feet_pos[..., 2], min=0.0)
+    speed = torch.linalg.vector_norm(s.feet_vel[..., :2], dim=-1)
+    moving = torch.norm(s.commands[:, :2], dim=1) > s.cfg.commands.small_command_threshold
+    return torch.sum(torch.square(below) * speed, dim=1) * moving
+
+
 # --------------------------------------------------------------------------- regularisation
 @reward
 def lin_vel_z(s) -> torch.Tensor:
