@@ -52,7 +52,10 @@ class Go2TraverseCfg(Go2FlatCfg):
             goal_velocity = 1.5
             yaw_tracking = 0.5
             hip_position = -0.5
-            collision_links = -10.0
+            # Table III: -10. A count of links, not the paper's forces, so its weight is ours to set: at -10 (-0.2 per
+            # link and step, 7x the best goal-velocity step) the teacher from scratch stopped in front of obstacles and
+            # walked out of the lane; -2 trained the shipped teacher (docs/teacher_collision_weight.md).
+            collision_links = -2.0
             lin_vel_z = -0.5
             ang_vel_xy = -0.01
             dof_acc = -2.5e-7
@@ -62,6 +65,7 @@ class Go2TraverseCfg(Go2FlatCfg):
             dof_error = -0.04
             feet_stumble = -1.0
             dof_pos_limits = -10.0
+            feet_air_time = 1.0  # not in Table III: lifts the feet (a small gain in an A/B: teacher_from_scratch.md)
             # Not in Table III: -500 x the policy dt (0.02 s) = -10 per fall. Without it a fall is free, and the
             # teacher on the paper's terms learned to put its chin on the floor as soon as it sensed a highland or a
             # crack (0 % even at their easiest); -1 per fall stopped that at the highland, the crack needed -10
@@ -103,7 +107,9 @@ class Go2TraverseCfgPPO(Go2FlatCfgPPO):
         lam = 0.95
         num_learning_epochs = 5
         num_mini_batches = 4
-        entropy_coef = 0.01
+        # Table V: 0.01. With it the action std of every teacher whose episodes mostly fail grew to ~2 (0.5 rad of noise
+        # on each joint target); 0.001 let it fall to 0.4 (docs/teacher_from_scratch.md, teacher_collision_weight.md).
+        entropy_coef = 0.001
         value_loss_coef = 1.0
         clip_param = 0.2
         aux_cfg = {
