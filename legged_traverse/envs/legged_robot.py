@@ -259,7 +259,6 @@ class LeggedRobot(VecEnv):
         forces = self.sim.sensordata[:, self.floor_force_idx]  # (num_envs, num_links, 3)
         self.link_floor_force = torch.norm(forces, dim=-1)
         self.penalized_contact_force = self.link_floor_force[:, self.penalized_idx]
-        self.feet_floor_force = self.link_floor_force[:, self.feet_idx]
         self.feet_force = forces[:, self.feet_idx]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
         self.feet_pos = self.sim.data_view("xpos")[:, self.feet_body_ids]  # (num_envs, feet, 3) foot centres
 
