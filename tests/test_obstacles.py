@@ -116,6 +116,13 @@ def test_bad_configs_fail_when_the_task_starts():
     cfg.obstacles.lane_half_width = 0.0
     with pytest.raises(ValueError, match="lane_half_width must be positive"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
+    cfg.obstacles.lane_half_width = 0.75
+    cfg.obstacles.stall_timeout_s = -1.0
+    with pytest.raises(ValueError, match="stall_timeout_s must be >= 0"):
+        task_registry.make_env("go2_traverse", cfg, verbose=False)
+    cfg.obstacles.stall_timeout_s, cfg.obstacles.stall_progress = 2.0, 0.0
+    with pytest.raises(ValueError, match="stall_progress positive"):
+        task_registry.make_env("go2_traverse", cfg, verbose=False)
 
 
 ROBOT_HALF_WIDTH = 0.2  # [m] the Go2 from its centre line to the outside of a foot, with some margin
@@ -168,6 +175,52 @@ def test_past_the_goal_line_the_lane_no_longer_holds():
     env._write_slot_geometry(torch.arange(2))
     _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
     assert dones.tolist() == [False, False]
+
+
+def stall_env(timeout_s: float):
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 2
+    cfg.commands.ranges.lin_vel_x = [0.8, 0.8]  # always commanded to walk
+    cfg.obstacles.stall_timeout_s = timeout_s
+    return task_registry.make_env("go2_traverse", cfg, verbose=False)
+
+
+def test_standing_still_before_the_obstacle_ends_the_episode_when_the_stall_rule_is_on():
+    env = stall_env(1.0)
+    steps = int(round(1.0 / env.policy_dt))
+    ended_at = None
+    for t in range(steps + 5):
+        env.commands[1, :2] = 0.0  # env 1 is told to stand: standing is no stall
+        _, _, dones, extras = env.step(torch.zeros(2, env.num_actions))
+        if bool(dones[0]):
+            ended_at = t + 1
+            assert not bool(extras["time_outs"][0]) and float(extras["log"]["stalled"]) == 1.0
+            assert float(extras["log"]["rew_termination"]) * env.max_episode_length_s == pytest.approx(-10.0)
+            break
+        assert not bool(dones[1])
+    assert ended_at is not None and abs(ended_at - steps) <= 2  # after about 1 s commanded to walk
+
+
+def test_progress_along_x_restarts_the_stall_clock():
+    env = stall_env(1.0)
+    for _ in range(10):
+        env.step(torch.zeros(2, env.num_actions))
+    assert (env.stall_time > 0.15).all()
+    env.sim.qpos[0, 0] = env.stall_anchor_x[0] + 0.15  # env 0 got 15 cm further; env 1 5 cm, less than stall_progress
+    env.sim.qpos[1, 0] = env.stall_anchor_x[1] + 0.05
+    x0 = float(env.sim.qpos[0, 0])
+    env._read_physics_state()
+    env._update_state()
+    assert float(env.stall_time[0]) == pytest.approx(env.policy_dt)  # restarted, this step counted
+    assert float(env.stall_anchor_x[0]) == pytest.approx(x0)
+    assert float(env.stall_time[1]) > 0.15
+
+
+def test_with_the_stall_rule_off_standing_still_is_no_failure():
+    env = stall_env(0.0)
+    for _ in range(int(round(2.0 / env.policy_dt))):
+        _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
+        assert not dones.any()
 
 
 def test_builtin_types_are_registered():

@@ -77,6 +77,7 @@ def evaluate(args) -> dict:
         raise ValueError(f"--speed must be positive, got {args.speed}")
     env_cfg.obstacles.use_test_ranges = args.ranges == "test"
     env_cfg.obstacles.curriculum = False
+    env_cfg.obstacles.stall_timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as in every run before
     env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
     env_cfg.commands.ranges.lin_vel_x = [args.speed, args.speed]
     env_cfg.commands.resampling_time = args.episode_s + 1.0

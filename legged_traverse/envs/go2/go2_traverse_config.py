@@ -31,6 +31,10 @@ class Go2TraverseCfg(Go2FlatCfg):
         # teacher learned to walk around the highland, the tunnel and the crack. Narrower than each of them (less a
         # robot's half width), wide enough to sidestep a barrier. docs/lane.md
         lane_half_width = 0.75
+        # [s] > 0: an episode also ends, as a failure, when the robot, commanded to walk, has not got stall_progress
+        # further along x for this long before the goal line: a stop in front of an obstacle. 0 = off.
+        stall_timeout_s = 0.0
+        stall_progress = 0.1  # [m]
 
     class collision_domain:
         size = [0.90, 0.40, 0.50]  # [m] length x width x height, centred on the base in its yaw frame

@@ -31,6 +31,12 @@ class LeggedTraverse(LeggedRobot):
         make_obstacles(self.cfg.obstacles)  # unknown names / bad proportions / reversed ranges fail at start-up
         if not float(self.cfg.obstacles.lane_half_width) > 0.0:
             raise ValueError(f"obstacles.lane_half_width must be positive, got {self.cfg.obstacles.lane_half_width}")
+        o = self.cfg.obstacles
+        if float(o.stall_timeout_s) < 0.0 or (float(o.stall_timeout_s) > 0.0 and not float(o.stall_progress) > 0.0):
+            raise ValueError(
+                f"obstacles.stall_timeout_s must be >= 0 (0 = off) and, when on, stall_progress positive; got "
+                f"{o.stall_timeout_s} and {o.stall_progress}"
+            )
         cd = self.cfg.collision_domain
         collision.grid_offsets(tuple(cd.size), float(cd.resolution))
 
@@ -63,6 +69,9 @@ class LeggedTraverse(LeggedRobot):
         self.commanded_distance = torch.zeros(self.num_envs, device=dev)
         self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
         self.left_lane_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
+        self.stalled_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
+        self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
+        self.stall_time = torch.zeros(self.num_envs, device=dev)  # [s] commanded to walk since then
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
 
     # ------------------------------------------------------------------ state
@@ -87,17 +96,29 @@ class LeggedTraverse(LeggedRobot):
 
     def _update_state(self) -> None:
         super()._update_state()
-        self.commanded_distance += torch.norm(self.commands[:, :2], dim=1) * self.policy_dt
+        speed = torch.norm(self.commands[:, :2], dim=1)
+        self.commanded_distance += speed * self.policy_dt
+        o = self.cfg.obstacles
+        progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(o.stall_progress)
+        self.stall_anchor_x = torch.where(progressed, self.base_pos[:, 0], self.stall_anchor_x)
+        walking = speed > self.cfg.commands.small_command_threshold
+        self.stall_time = torch.where(progressed | ~walking, torch.zeros_like(self.stall_time), self.stall_time)
+        self.stall_time += self.policy_dt * walking
 
     def _check_termination(self) -> None:
         """Falls and time-outs, and leaving the lane: the base more than ``obstacles.lane_half_width`` sideways from its
         start before it has passed the obstacle's goal line, i.e. going around the obstacle instead of over, under or
-        through it. Past the line the lane no longer holds: a blind robot drifts sideways over a long episode."""
+        through it. Past the line the lane no longer holds: a blind robot drifts sideways over a long episode.
+
+        With ``obstacles.stall_timeout_s`` > 0, standing still before the goal line ends the episode too: commanded to
+        walk for that long without the base getting ``obstacles.stall_progress`` further along x."""
         super()._check_termination()
+        o = self.cfg.obstacles
         sideways = (self.base_pos[:, 1] - self.start_pos[:, 1]).abs()
         before_goal = self.base_pos[:, 0] < self.course.goal_x
-        self.left_lane_buf = before_goal & (sideways > float(self.cfg.obstacles.lane_half_width))
-        self.reset_buf |= self.left_lane_buf
+        self.left_lane_buf = before_goal & (sideways > float(o.lane_half_width))
+        self.stalled_buf = before_goal & (self.stall_time > float(o.stall_timeout_s)) & (float(o.stall_timeout_s) > 0)
+        self.reset_buf |= self.left_lane_buf | self.stalled_buf
 
     def _step_log(self) -> dict[str, torch.Tensor]:
         log = super()._step_log()
@@ -134,6 +155,8 @@ class LeggedTraverse(LeggedRobot):
         self._write_slot_geometry(env_ids)
         self.commanded_distance[env_ids] = 0.0
         self.start_pos[env_ids] = self.sim.qpos[env_ids, 0:3]
+        self.stall_anchor_x[env_ids] = self.start_pos[env_ids, 0]
+        self.stall_time[env_ids] = 0.0
 
     def _judged_distance(self, env_ids: torch.Tensor) -> torch.Tensor:
         """The commanded distance a finished episode is judged against by the curriculum.
@@ -160,6 +183,7 @@ class LeggedTraverse(LeggedRobot):
     def _log_episodes(self, env_ids: torch.Tensor) -> None:
         super()._log_episodes(env_ids)
         self.extras["log"]["left_lane"] = self.left_lane_buf[env_ids].float().mean()  # share of the finished episodes
+        self.extras["log"]["stalled"] = self.stalled_buf[env_ids].float().mean()
         # Distance made good over distance commanded, among episodes that were commanded to go somewhere (a
         # standing command has no ratio; without the mask one such reset logged a drift of cm over ~0 m).
         commanded = self.commanded_distance[env_ids]
