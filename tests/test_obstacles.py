@@ -182,6 +182,9 @@ def stall_env(timeout_s: float):
     cfg.env.num_envs = 2
     cfg.commands.ranges.lin_vel_x = [0.8, 0.8]  # always commanded to walk
     cfg.obstacles.stall_timeout_s = timeout_s
+    cfg.init_state.base_vel_reset = 0.0  # a random start velocity could carry the robot 0.1 m: no progress by chance
+    cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]
+    cfg.domain_rand.push_robots = False
     return task_registry.make_env("go2_traverse", cfg, verbose=False)
 
 

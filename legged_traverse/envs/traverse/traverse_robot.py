@@ -28,10 +28,10 @@ class LeggedTraverse(LeggedRobot):
 
     def _validate_cfg(self) -> None:
         super()._validate_cfg()
-        make_obstacles(self.cfg.obstacles)  # unknown names / bad proportions / reversed ranges fail at start-up
-        if not float(self.cfg.obstacles.lane_half_width) > 0.0:
-            raise ValueError(f"obstacles.lane_half_width must be positive, got {self.cfg.obstacles.lane_half_width}")
         o = self.cfg.obstacles
+        make_obstacles(o)  # unknown names / bad proportions / reversed ranges fail at start-up
+        if not float(o.lane_half_width) > 0.0:
+            raise ValueError(f"obstacles.lane_half_width must be positive, got {o.lane_half_width}")
         if float(o.stall_timeout_s) < 0.0 or (float(o.stall_timeout_s) > 0.0 and not float(o.stall_progress) > 0.0):
             raise ValueError(
                 f"obstacles.stall_timeout_s must be >= 0 (0 = off) and, when on, stall_progress positive; got "
