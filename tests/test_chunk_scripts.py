@@ -13,9 +13,10 @@ REPO = Path(__file__).resolve().parents[1]
 SCRIPT = "legged_traverse/scripts/ab_chunk.sh"
 
 
-def ab_chunk(tmp: Path, out: str, mode: str, *extra: str) -> subprocess.CompletedProcess:
+def ab_chunk(tmp: Path, out: str, mode: str, *extra: str, **env_vars: str) -> subprocess.CompletedProcess:
     env = dict(
         os.environ,
+        **env_vars,
         OUT=str(tmp / out),
         AB_ROOT=str(tmp / "root"),
         ARM_B="--set env.rewards.scales.feet_air_time=2.5",
@@ -48,6 +49,13 @@ def test_two_arms_get_their_own_settings_and_resume(tmp_path):
     parts, env_cfg, log = arm_files(tmp_path / "out2", "b")
     assert int(parts[0].split("_")[1].split(".")[0]) > first_it
     assert "resuming from" in log
+
+
+def test_both_new_arms_start_from_ab_from_when_it_is_set(tmp_path):
+    p = ab_chunk(tmp_path, "out", "new", AB_FROM="resources/policies/go2_flat")
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    for arm in ("a", "b"):
+        assert "resuming from" in arm_files(tmp_path / "out", arm)[2]
 
 
 def test_a_wrong_mode_prints_the_usage(tmp_path):

@@ -177,6 +177,28 @@ def test_past_the_goal_line_the_lane_no_longer_holds():
     assert dones.tolist() == [False, False]
 
 
+def test_the_goal_bonus_is_paid_once_per_episode_on_crossing_the_line():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 2
+    cfg.rewards.scales.goal_reached = 500.0  # +10 per crossing
+    env = task_registry.make_env("go2_traverse", cfg, verbose=False)
+    env.course.centers[:] = 50.0  # open ground: nothing to stumble on
+    env._write_slot_geometry(torch.arange(2))
+    zero = torch.zeros(2, env.num_actions)
+    env.step(zero)
+    assert env.goal_crossed.tolist() == [False, False]
+    env.sim.qpos[0, 0] = env.course.goal_x[0] + 0.05  # env 0 put just past its line
+    env.step(zero)
+    assert env.goal_crossed.tolist() == [True, False]
+    assert float(env.episode_sums["goal_reached"][0]) == pytest.approx(10.0)
+    for _ in range(3):  # staying past the line pays no more
+        env.step(zero)
+    assert not bool(env.goal_crossed[0]) and bool(env.passed_goal[0])
+    assert float(env.episode_sums["goal_reached"][0]) == pytest.approx(10.0)
+    env.reset_idx(torch.tensor([0]))
+    assert not bool(env.passed_goal[0])
+
+
 def stall_env(timeout_s: float):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 2

@@ -23,6 +23,7 @@ GO2_DEFAULT = torch.tensor([[Go2FlatCfg.init_state.default_joint_angles[j] for j
 
 BASE_TERMS = {n for n, f in REWARDS.items() if f.__module__ == "legged_traverse.envs.rewards"}
 NEW_TERMS = {
+    "goal_reached",
     "goal_velocity",
     "yaw_tracking",
     "hip_position",
@@ -77,6 +78,7 @@ def make_state(n: int = N, cfg=None, **overrides) -> types.SimpleNamespace:
         last_actions=torch.zeros(n, A),
         collision_labels=torch.zeros(n, LINKS, dtype=torch.bool),
         feet_force=torch.zeros(n, FEET, 3),
+        goal_crossed=torch.zeros(n, dtype=torch.bool),
     )
     for k, v in overrides.items():
         setattr(s, k, v)
@@ -103,6 +105,7 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
         last_actions=r(n, A),
         collision_labels=r(n, LINKS) > 0,
         feet_force=r(n, FEET, 3) * 20,
+        goal_crossed=r(n) > 0,
     )
 
 
@@ -299,6 +302,13 @@ def test_feet_stumble(rt):
     r = REWARDS["feet_stumble"](make_state(7, feet_force=f))
     assert r.dtype == torch.float32
     close(r, [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0])
+
+
+def test_goal_reached_pays_only_on_the_crossing_step(rt):
+    crossed = torch.tensor([False, True, False, True])
+    r = REWARDS["goal_reached"](make_state(goal_crossed=crossed))
+    assert r.dtype == torch.float32
+    close(r, [0.0, 1.0, 0.0, 1.0])
 
 
 # ============================================================================ contract

@@ -4,7 +4,8 @@
 #   ARM_A="--set …" ARM_B="--set …" bash legged_traverse/scripts/ab_chunk.sh TASK SECONDS new|resume [train.py args...]
 #
 # Each arm runs train_chunk.sh in its own process with its own logs ($AB_ROOT/ab_a, $AB_ROOT/ab_b; AB_ROOT defaults to
-# /tmp), the shared train.py args and its own ARM_x args. "resume" continues each arm from its newest chunk there.
+# /tmp), the shared train.py args and its own ARM_x args. "resume" continues each arm from its newest chunk there;
+# "new" starts both from scratch, or both from the checkpoint folder AB_FROM (e.g. a shipped policy) when it is set.
 # $OUT/a and $OUT/b each receive the checkpoint parts and one meta.tgz (configs, events, train.log, eval.json): a
 # lent machine's $OUT returns at most 8 files.
 set -uo pipefail
@@ -16,7 +17,7 @@ task=$1; secs=$2; mode=$3; shift 3
 export PYTHONUNBUFFERED=1
 out_root=${OUT:-chunk_out}
 root=${AB_ROOT:-/tmp}
-from() { if [ "$mode" = new ]; then echo none; else ls -td "$root/ab_$1/$task"/20*_chunk | head -1; fi; }
+from() { if [ "$mode" = new ]; then echo "${AB_FROM:-none}"; else ls -td "$root/ab_$1/$task"/20*_chunk | head -1; fi; }
 pids=()
 for x in a b; do
   rm -rf "$root/ab_out_$x" && mkdir -p "$root" "$out_root/$x"

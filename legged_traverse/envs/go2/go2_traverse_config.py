@@ -75,6 +75,9 @@ class Go2TraverseCfg(Go2FlatCfg):
             # crack (0 % even at their easiest); -1 per fall stopped that at the highland, the crack needed -10
             # (docs/fall_penalty.md). 0.0 gives the paper's reward.
             termination = -500.0
+            # Not in Table III: a one-off bonus on crossing the goal line (500 x 0.02 s = +10, the fall penalty's
+            # mirror). 0 = off (docs/highland.md).
+            goal_reached = 0.0
 
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)

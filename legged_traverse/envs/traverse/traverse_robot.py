@@ -20,7 +20,8 @@ class LeggedTraverse(LeggedRobot):
 
     Extra state: ``course`` (types, levels, boxes), ``link_obstacle_force`` (n, links) [N],
     ``collision_labels`` c_t (n, links) bool, ``collision_domain`` h_t (n, points) bool,
-    ``commanded_distance`` and ``start_pos`` for the curriculum.
+    ``commanded_distance`` and ``start_pos`` for the curriculum, ``passed_goal`` (the base got past the obstacle's goal
+    line this episode) and ``goal_crossed`` (it first did on this step).
     """
 
     def batched_fields(self) -> tuple[str, ...]:
@@ -70,6 +71,8 @@ class LeggedTraverse(LeggedRobot):
         self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
         self.left_lane_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
         self.stalled_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
+        self.passed_goal = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # this episode, so far
+        self.goal_crossed = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # first crossed this step
         self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
         self.stall_time = torch.zeros(self.num_envs, device=dev)  # [s] commanded to walk since then
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
@@ -104,6 +107,9 @@ class LeggedTraverse(LeggedRobot):
         walking = speed > self.cfg.commands.small_command_threshold
         self.stall_time = torch.where(progressed | ~walking, torch.zeros_like(self.stall_time), self.stall_time)
         self.stall_time += self.policy_dt * walking
+        past = self.base_pos[:, 0] >= self.course.goal_x
+        self.goal_crossed = past & ~self.passed_goal
+        self.passed_goal |= past
 
     def _check_termination(self) -> None:
         """Falls and time-outs, and leaving the lane: the base more than ``obstacles.lane_half_width`` sideways from its
@@ -157,6 +163,7 @@ class LeggedTraverse(LeggedRobot):
         self.start_pos[env_ids] = self.sim.qpos[env_ids, 0:3]
         self.stall_anchor_x[env_ids] = self.start_pos[env_ids, 0]
         self.stall_time[env_ids] = 0.0
+        self.passed_goal[env_ids] = False
 
     def _judged_distance(self, env_ids: torch.Tensor) -> torch.Tensor:
         """The commanded distance a finished episode is judged against by the curriculum.
