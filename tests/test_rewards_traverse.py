@@ -79,6 +79,8 @@ def make_state(n: int = N, cfg=None, **overrides) -> types.SimpleNamespace:
         collision_labels=torch.zeros(n, LINKS, dtype=torch.bool),
         feet_force=torch.zeros(n, FEET, 3),
         goal_crossed=torch.zeros(n, dtype=torch.bool),
+        reset_buf=torch.zeros(n, dtype=torch.bool),
+        time_out_buf=torch.zeros(n, dtype=torch.bool),
     )
     for k, v in overrides.items():
         setattr(s, k, v)
@@ -106,6 +108,8 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
         collision_labels=r(n, LINKS) > 0,
         feet_force=r(n, FEET, 3) * 20,
         goal_crossed=r(n) > 0,
+        reset_buf=r(n) > 0,
+        time_out_buf=r(n) > 0,
     )
 
 
@@ -304,11 +308,14 @@ def test_feet_stumble(rt):
     close(r, [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0])
 
 
-def test_goal_reached_pays_only_on_the_crossing_step(rt):
-    crossed = torch.tensor([False, True, False, True])
-    r = REWARDS["goal_reached"](make_state(goal_crossed=crossed))
+def test_goal_reached_pays_on_the_crossing_step_unless_it_is_a_failure(rt):
+    crossed = torch.tensor([False, True, True, True, True])
+    reset = torch.tensor([False, False, True, True, True])
+    time_out = torch.tensor([False, False, True, False, False])
+    r = REWARDS["goal_reached"](make_state(5, goal_crossed=crossed, reset_buf=reset, time_out_buf=time_out))
     assert r.dtype == torch.float32
-    close(r, [0.0, 1.0, 0.0, 1.0])
+    # crossed on a walking step, on the time-out step (pays), and on two failing steps (a fall, a lane exit: no pay)
+    close(r, [0.0, 1.0, 1.0, 0.0, 0.0])
 
 
 # ============================================================================ contract

@@ -12,7 +12,8 @@ are returned positive; the sign lives in the config scale (e.g. Table III's −0
 State read here, beyond that of the base terms:
     ``base_quat`` (n, 4) w x y z; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order FL, FR, RL, RR;
     ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
-    contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step.
+    contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step; ``reset_buf`` /
+    ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
 
 Parameters read here: ``cfg.rewards.goal_velocity_k_positive`` / ``goal_velocity_k_negative`` (paper: 1, −3),
 ``cfg.rewards.yaw_tracking_k`` (4), ``cfg.rewards.hip_guide_weight`` / ``hip_natural_weight`` (W1 = W2 = 0.5),
@@ -72,13 +73,16 @@ def goal_velocity(s) -> torch.Tensor:
 
 @reward
 def goal_reached(s) -> torch.Tensor:
-    """1 on the one step of an episode where the base first crosses its obstacle's goal line (``goal_crossed``).
+    """1 on the one step of an episode where the base first crosses its obstacle's goal line (``goal_crossed``),
+    unless that step ends the episode as a failure (``reset_buf`` and not ``time_out_buf``): as in ``evaluate``, a
+    crossing while falling is no success, and a lunge over the line must not cancel the fall penalty.
 
     Not in Table III. Getting over an obstacle pays, on its own, only the goal-velocity reward of walking on
     afterwards, while the risk of trying (collisions, the fall penalty) comes first; a one-off bonus for the crossing
     weighs against that (docs/highland.md). Scale 0 by default.
     """
-    return s.goal_crossed.float()
+    failed = s.reset_buf & ~s.time_out_buf
+    return (s.goal_crossed & ~failed).float()
 
 
 @reward
