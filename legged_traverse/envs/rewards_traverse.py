@@ -12,8 +12,8 @@ are returned positive; the sign lives in the config scale (e.g. Table III's −0
 State read here, beyond that of the base terms:
     ``base_quat`` (n, 4) w x y z; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order FL, FR, RL, RR;
     ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
-    contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step; ``reset_buf`` /
-    ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
+    contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
+    ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
 
 Parameters read here: ``cfg.rewards.goal_velocity_k_positive`` / ``goal_velocity_k_negative`` (paper: 1, −3),
 ``cfg.rewards.yaw_tracking_k`` (4), ``cfg.rewards.hip_guide_weight`` / ``hip_natural_weight`` (W1 = W2 = 0.5),
@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import torch
 
-from legged_traverse.envs.rewards import reward
+from legged_traverse.envs.rewards import reward, termination
 from legged_traverse.utils.math import yaw_from_quat
 
 __all__ = [
@@ -81,8 +81,7 @@ def goal_reached(s) -> torch.Tensor:
     afterwards, while the risk of trying (collisions, the fall penalty) comes first; a one-off bonus for the crossing
     weighs against that (docs/highland.md). Scale 0 by default.
     """
-    failed = s.reset_buf & ~s.time_out_buf
-    return (s.goal_crossed & ~failed).float()
+    return s.goal_crossed.float() * (1.0 - termination(s))
 
 
 @reward
