@@ -205,3 +205,19 @@ def test_schedules_are_named_and_checked():
         validate_schedule("roa", {"start": 0.0, "end": 1.0, "start_iter": 5, "end_iter": 1})
     with pytest.raises(KeyError, match="unknown aux_cfg"):
         run(train_cfg(aux={"collison_coef": 1.0}), 0)
+
+
+@pytest.mark.parametrize("schedule, expected", [("fixed", 2e-4), ("adaptive", 1e-3)])
+def test_resume_takes_the_configured_learning_rate(tmp_path, schedule, expected):
+    """rsl-rl's load restores the checkpoint's rate with its optimizer state; a resume under a fixed schedule must
+    train at the rate the config (e.g. a --set) asks for, while an adaptive schedule goes on from its adapted rate."""
+    cfg = train_cfg()
+    cfg["algorithm"]["schedule"] = schedule
+    runner = run(cfg, 0)
+    path = str(tmp_path / "model_0.pt")
+    runner.save(path)
+    cfg["algorithm"]["learning_rate"] = 2e-4
+    other = run(cfg, 0, seed=1)
+    other.resume(path)
+    assert other.alg.learning_rate == pytest.approx(expected)
+    assert all(g["lr"] == pytest.approx(expected) for g in other.alg.optimizer.param_groups)

@@ -152,10 +152,30 @@ class LeggedRunnerMixin:
         play and evaluation set their own obstacles)."""
         loaded = load_checkpoint_file(path, map_location=map_location, required_key=self.checkpoint_key)
         self._restore(loaded, path, load_cfg_for(loaded, None, self.checkpoint_parts), True)
+        self._apply_configured_learning_rate()
         curriculum = loaded.get("curriculum")
         if curriculum and hasattr(self.env, "load_curriculum_state"):
             self.env.load_curriculum_state(curriculum)
             print(f"curriculum resumed from {path}")
+
+    def _apply_configured_learning_rate(self) -> None:
+        """rsl-rl's ``load`` takes the learning rate from the checkpoint's optimizer state, so a resumed run would
+        silently keep the old rate under a new ``--set train.algorithm.learning_rate=…``. Under a fixed schedule the
+        config's rate wins, and one line says so when it differs; an adaptive schedule keeps the checkpoint's, the
+        rate it has adapted to."""
+        alg_cfg = self.cfg["algorithm"]
+        wanted = alg_cfg.get("learning_rate")
+        optimizer = getattr(self.alg, "optimizer", None)
+        if wanted is None or optimizer is None or alg_cfg.get("schedule", "fixed") == "adaptive":
+            return
+        wanted = float(wanted)
+        loaded = optimizer.param_groups[0]["lr"]
+        if abs(loaded - wanted) <= 1e-9 * wanted:
+            return
+        print(f"learning rate: {loaded:g} in the checkpoint, {wanted:g} in the config; training goes on at {wanted:g}")
+        for group in optimizer.param_groups:
+            group["lr"] = wanted
+        self.alg.learning_rate = wanted
 
     def _restore(self, loaded: dict, path: str, load_cfg: dict | None, strict: bool) -> dict:
         raise NotImplementedError
