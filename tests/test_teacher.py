@@ -207,12 +207,16 @@ def test_schedules_are_named_and_checked():
         run(train_cfg(aux={"collison_coef": 1.0}), 0)
 
 
-@pytest.mark.parametrize("schedule, expected", [("fixed", 2e-4), ("adaptive", 1e-3)])
+@pytest.mark.parametrize("schedule, expected", [("fixed", 2e-4), ("adaptive", 1e-3), (None, 1e-3)])
 def test_resume_takes_the_configured_learning_rate(tmp_path, schedule, expected):
     """rsl-rl's load restores the checkpoint's rate with its optimizer state; a resume under a fixed schedule must
-    train at the rate the config (e.g. a --set) asks for, while an adaptive schedule goes on from its adapted rate."""
+    train at the rate the config (e.g. a --set) asks for, while an adaptive schedule goes on from its adapted rate.
+    A config without a schedule runs rsl-rl's default, adaptive."""
     cfg = train_cfg()
-    cfg["algorithm"]["schedule"] = schedule
+    if schedule is None:
+        del cfg["algorithm"]["schedule"]
+    else:
+        cfg["algorithm"]["schedule"] = schedule
     runner = run(cfg, 0)
     path = str(tmp_path / "model_0.pt")
     runner.save(path)

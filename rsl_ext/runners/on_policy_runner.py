@@ -163,10 +163,10 @@ class LeggedRunnerMixin:
         silently keep the old rate under a new ``--set train.algorithm.learning_rate=…``. Under a fixed schedule the
         config's rate wins, and one line says so when it differs; an adaptive schedule keeps the checkpoint's, the
         rate it has adapted to."""
-        alg_cfg = self.cfg["algorithm"]
-        wanted = alg_cfg.get("learning_rate")
+        wanted = self.cfg["algorithm"].get("learning_rate")
         optimizer = getattr(self.alg, "optimizer", None)
-        if wanted is None or optimizer is None or alg_cfg.get("schedule", "fixed") == "adaptive":
+        # The schedule the algorithm runs, not the config's key: without one, rsl-rl's PPO is adaptive.
+        if wanted is None or optimizer is None or getattr(self.alg, "schedule", "fixed") == "adaptive":
             return
         wanted = float(wanted)
         loaded = optimizer.param_groups[0]["lr"]
