@@ -60,6 +60,11 @@ def test_a_robot_beyond_the_goal_line_passes():
     n_highland = out["highland"]["envs"]
     assert out["highland"]["success_rate"] == round(1.0 / n_highland, 4)
     assert out["tunnel"]["success_rate"] == 0.0
+    rows = out["highland"]["by_level"]  # the one success sits at the height of the step it was put on
+    assert sum(r["envs"] for r in rows) == n_highland
+    hit = [r for r in rows if r["success_rate"] > 0.0]
+    assert len(hit) == 1 and abs(hit[0]["value"] - height) < 1e-3
+    assert hit[0]["success_rate"] == round(1.0 / hit[0]["envs"], 4)
 
 
 def test_travel_ratio_counts_only_episodes_commanded_to_move():

@@ -6,7 +6,8 @@ forward command of ``--speed`` m/s along the obstacle, no noise and no pushes, a
 of a highland) before it falls. Also reported: the mean displacement towards the goal line, as a fraction (the
 paper's "average displacement"), how many envs ended before the time-out (``fall_rate``: fell, or left the lane), and
 of those how many by a termination contact (e.g. the base on the floor) and how many by leaving the lane (going around
-the obstacle, ``obstacles.lane_half_width``). Prints JSON.
+the obstacle, ``obstacles.lane_half_width``), and the success rate per level (``by_level``: the obstacle's value, e.g.
+the step height, with the rate and env count at it). Prints JSON.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ def success_rates(env, policy, steps: int) -> dict:
     course = env.course
     goal = course.goal_x
     x0 = env.base_pos[:, 0].clone()
+    level = course.level.clone()  # each env's level in its first episode (resets may redraw it)
     best = x0.clone()
     alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
     passed = torch.zeros_like(alive)
@@ -63,8 +65,21 @@ def success_rates(env, policy, steps: int) -> dict:
             "fell_by_contact": round(float(fell_by_contact[mine].float().mean()), 4),
             "left_lane": round(float(left_lane[mine].float().mean()), 4),
             "envs": int(mine.sum()),
+            "by_level": per_level(passed, mine, level, course.values[k]),
         }
     return out
+
+
+def per_level(passed: torch.Tensor, mine: torch.Tensor, level: torch.Tensor, values: torch.Tensor) -> list[dict]:
+    """Success per curriculum level of one obstacle type: its value (e.g. the step height), rate and env count."""
+    rows = []
+    for lv, value in enumerate(values.tolist()):
+        here = mine & (level == lv)
+        if here.any():
+            rows.append(
+                {"value": round(value, 4), "success_rate": round(float(passed[here].float().mean()), 4), "envs": int(here.sum())}
+            )
+    return rows
 
 
 def evaluate(args) -> dict:
