@@ -7,12 +7,14 @@ of a highland) before it falls. Also reported: the mean displacement towards the
 paper's "average displacement"), how many envs ended before the time-out (``fall_rate``: fell, or left the lane), and
 of those how many by a termination contact (e.g. the base on the floor) and how many by leaving the lane (going around
 the obstacle, ``obstacles.lane_half_width``), and the success rate per level (``by_level``: the obstacle's value, e.g.
-the step height, with the rate and env count at it). Prints JSON.
+the step height, with the rate and env count at it). Prints JSON (one line on stdout; the rest goes to stderr).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import sys
 
 import torch
 
@@ -23,6 +25,20 @@ from legged_traverse.scripts.play import configure_for_play
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
+
+
+def policy_steps(env, policy, steps: int):
+    """Step ``env`` under ``policy`` ``steps`` times, yielding ``(t, dones, extras)`` after each step; a recurrent
+    policy's memory resets with its env. Iterate it under ``torch.inference_mode()``."""
+    obs = env.get_observations()
+    recurrent = getattr(policy, "is_recurrent", False)
+    if recurrent:
+        policy.reset()
+    for t in range(steps):
+        obs, _, dones, extras = env.step(policy(obs))
+        if recurrent:
+            policy.reset(dones)
+        yield t, dones, extras
 
 
 @torch.inference_mode()
@@ -38,14 +54,7 @@ def success_rates(env, policy, steps: int) -> dict:
     fell = torch.zeros_like(alive)
     fell_by_contact = torch.zeros_like(alive)
     left_lane = torch.zeros_like(alive)
-    obs = env.get_observations()
-    recurrent = getattr(policy, "is_recurrent", False)
-    if recurrent:
-        policy.reset()
-    for _ in range(steps):
-        obs, _, dones, extras = env.step(policy(obs))
-        if recurrent:
-            policy.reset(dones)
+    for _, dones, extras in policy_steps(env, policy, steps):
         x = env.base_pos[:, 0]
         best = torch.where(alive & ~dones, torch.maximum(best, x), best)
         passed |= alive & ~dones & (x >= goal)
@@ -77,12 +86,20 @@ def per_level(passed: torch.Tensor, mine: torch.Tensor, level: torch.Tensor, val
         here = mine & (level == lv)
         if here.any():
             rows.append(
-                {"value": round(value, 4), "success_rate": round(float(passed[here].float().mean()), 4), "envs": int(here.sum())}
+                {
+                    "value": round(value, 4),
+                    "success_rate": round(float(passed[here].float().mean()), 4),
+                    "envs": int(here.sum()),
+                }
             )
     return rows
 
 
-def evaluate(args) -> dict:
+def evaluation_cfgs(args, configure=None):
+    """The task's configs for one deterministic episode per env at ``args.speed`` for ``args.episode_s``.
+
+    ``configure(env_cfg)``, when given, edits the obstacle settings after the evaluation defaults and before the
+    env is made (e.g. one obstacle type at one value)."""
     env_cfg, train_cfg = task_registry.make_cfgs(args.task)
     apply_overrides(env_cfg, train_cfg, args)
     configure_for_play(env_cfg)
@@ -90,23 +107,38 @@ def evaluate(args) -> dict:
         raise ValueError(f"task {args.task!r} has no obstacles to evaluate")
     if args.speed <= 0.0:
         raise ValueError(f"--speed must be positive, got {args.speed}")
-    env_cfg.obstacles.use_test_ranges = args.ranges == "test"
     env_cfg.obstacles.curriculum = False
     env_cfg.obstacles.stall_timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as in every run before
     env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
     env_cfg.commands.ranges.lin_vel_x = [args.speed, args.speed]
     env_cfg.commands.resampling_time = args.episode_s + 1.0
     env_cfg.env.episode_length_s = args.episode_s
+    if configure is not None:
+        configure(env_cfg)
+    return env_cfg, train_cfg
+
+
+def load_env_and_policy(args, env_cfg, train_cfg):
+    """Make the env and load ``--load_run``'s checkpoint; returns (env, policy, checkpoint path, episode steps)."""
     device = default_device(args.device)
     seed_everything(train_cfg.seed)
     logs_root = args.logs_root or legged_traverse.LOGS_DIR
     r = train_cfg.runner
     path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
-    env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
-    runner = make_runner(env, train_cfg, log_dir=None, device=device)
-    runner.load(path, map_location=device)
-    policy = runner.get_inference_policy(device=device)
-    steps = int(args.episode_s / env.policy_dt) - 1
+    with contextlib.redirect_stdout(sys.stderr):  # rsl-rl prints its networks: keep stdout for the JSON
+        env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
+        runner = make_runner(env, train_cfg, log_dir=None, device=device)
+        runner.load(path, map_location=device)
+        policy = runner.get_inference_policy(device=device)
+    return env, policy, path, int(args.episode_s / env.policy_dt) - 1
+
+
+def evaluate(args) -> dict:
+    def ranges(env_cfg):
+        env_cfg.obstacles.use_test_ranges = args.ranges == "test"
+
+    env_cfg, train_cfg = evaluation_cfgs(args, ranges)
+    env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
     result = {
         "checkpoint": path,
         "ranges": args.ranges,

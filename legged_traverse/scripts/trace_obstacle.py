@@ -1,0 +1,100 @@
+"""What a policy does at one obstacle: ``python -m legged_traverse.scripts.trace_obstacle --load_run RUN
+--obstacle highland --value 0.22``.
+
+Every env gets the same obstacle at the same value (e.g. a 0.22 m step), a forward command of ``--speed`` m/s, no
+noise and no pushes, and one episode of ``--episode_s`` seconds, as in ``evaluate``. Prints JSON lines:
+- every ``--every_s`` seconds, the envs still in their first episode (``alive``), their mean base x and height, and
+  for each link in collision with the obstacle the share of those envs where it is;
+- per env, the links in the order they first touched the obstacle (``first_contacts``);
+- a summary: the share that passed the goal line, the share that fell (or left the lane), the mean final base x.
+"""
+
+from __future__ import annotations
+
+import json
+
+import torch
+
+import legged_traverse.envs  # noqa: F401
+from legged_traverse.scripts.evaluate import evaluation_cfgs, load_env_and_policy, policy_steps
+from legged_traverse.terrain.course import make_obstacles
+from legged_traverse.utils.cli import base_parser, one_line_errors
+
+
+@torch.inference_mode()
+def trace(env, policy, steps: int, every: int) -> dict:
+    """Roll out one episode per env; returns ``rows`` (every ``every`` steps), ``first_contacts`` and ``summary``."""
+    names = list(env.link_names)
+    goal = env.course.goal_x
+    alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
+    passed = torch.zeros_like(alive)
+    fell = torch.zeros_like(alive)
+    touched = torch.zeros(env.num_envs, len(names), dtype=torch.bool, device=env.device)
+    first_contacts: list[list[str]] = [[] for _ in range(env.num_envs)]
+    rows = []
+    for t, dones, extras in policy_steps(env, policy, steps):
+        live = alive & ~dones  # the state after a done is the next episode's start
+        passed |= live & (env.base_pos[:, 0] >= goal)
+        fell |= alive & dones & ~extras["time_outs"]
+        new = env.collision_labels & live.unsqueeze(1) & ~touched
+        for e, j in new.nonzero().tolist():  # rare: a link's first touch in an env
+            first_contacts[e].append(names[j])
+        touched |= new
+        alive = live
+        if (t + 1) % every == 0 and alive.any():
+            share = env.collision_labels[alive].float().mean(dim=0)
+            rows.append(
+                {
+                    "t": round((t + 1) * env.policy_dt, 2),
+                    "alive": int(alive.sum()),
+                    "base_x": round(float(env.base_pos[alive, 0].mean()), 3),
+                    "base_z": round(float(env.base_pos[alive, 2].mean()), 3),
+                    "in_collision": {names[j]: round(float(share[j]), 3) for j in share.nonzero().flatten().tolist()},
+                }
+            )
+    summary = {
+        "passed": round(float(passed.float().mean()), 4),
+        "fell": round(float(fell.float().mean()), 4),
+        "final_base_x": round(float(env.base_pos[:, 0].mean()), 3),
+    }
+    return {"rows": rows, "first_contacts": first_contacts, "summary": summary}
+
+
+def one_obstacle(name: str, value: float):
+    """A ``configure`` for ``evaluation_cfgs``: every env gets obstacle ``name`` at ``value``."""
+
+    def configure(env_cfg):
+        env_cfg.obstacles.proportions = {name: 1.0}
+        overrides = dict(env_cfg.obstacles.overrides or {})
+        overrides[name] = {**overrides.get(name, {}), "train_range": [value, value]}
+        env_cfg.obstacles.overrides = overrides
+        env_cfg.obstacles.use_test_ranges = False
+        make_obstacles(env_cfg.obstacles)  # an unknown type or an impossible value fails here, before any loading
+
+    return configure
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    p = base_parser("What a policy does at one obstacle type and value.")
+    p.add_argument("--obstacle", required=True, help="obstacle type, e.g. highland")
+    p.add_argument("--value", type=float, required=True, help="its difficulty value, e.g. the step height [m]")
+    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
+    p.add_argument("--episode_s", type=float, default=10.0)
+    p.add_argument("--every_s", type=float, default=0.5, help="seconds between printed rows")
+    p.set_defaults(task="go2_traverse", num_envs=16)
+    args = p.parse_args(argv)
+    if args.every_s <= 0.0:
+        raise ValueError(f"--every_s must be positive, got {args.every_s}")
+    env_cfg, train_cfg = evaluation_cfgs(args, one_obstacle(args.obstacle, args.value))
+    env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
+    out = trace(env, policy, steps, every=max(1, round(args.every_s / env.policy_dt)))
+    print(json.dumps({"checkpoint": path, "obstacle": args.obstacle, "value": args.value, "speed": args.speed}))
+    for row in out["rows"]:
+        print(json.dumps(row))
+    print(json.dumps({"first_contacts": out["first_contacts"]}))
+    print(json.dumps(out["summary"]))
+
+
+if __name__ == "__main__":
+    main()
