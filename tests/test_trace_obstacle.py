@@ -47,6 +47,7 @@ def test_a_robot_put_into_the_riser_touches_it_and_one_put_past_the_goal_passes(
     assert len(set(out["first_contacts"][0])) == len(out["first_contacts"][0])  # each link once, in order
     assert out["first_contacts"][2] == [] and out["first_contacts"][3] == []  # standing in front of it
     assert out["summary"]["passed"] == 0.25
+    assert out["summary"]["fell"] == out["summary"]["left_lane"] == 0.0  # nobody fell or walked away
 
 
 def test_bad_input_is_one_line(capsys):

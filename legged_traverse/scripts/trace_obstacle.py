@@ -6,7 +6,8 @@ noise and no pushes, and one episode of ``--episode_s`` seconds, as in ``evaluat
 - every ``--every_s`` seconds, the envs still in their first episode (``alive``), their mean base x and height, and
   for each link in collision with the obstacle the share of those envs where it is;
 - per env, the links in the order they first touched the obstacle (``first_contacts``);
-- a summary: the share that passed the goal line, the share that fell (or left the lane), the mean final base x.
+- a summary: the share that passed the goal line, the share that fell (or left the lane), of those by a termination
+  contact and by leaving the lane, and the mean final base x.
 """
 
 from __future__ import annotations
@@ -29,13 +30,18 @@ def trace(env, policy, steps: int, every: int) -> dict:
     alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
     passed = torch.zeros_like(alive)
     fell = torch.zeros_like(alive)
+    fell_by_contact = torch.zeros_like(alive)
+    left_lane = torch.zeros_like(alive)
     touched = torch.zeros(env.num_envs, len(names), dtype=torch.bool, device=env.device)
     first_contacts: list[list[str]] = [[] for _ in range(env.num_envs)]
     rows = []
     for t, dones, extras in policy_steps(env, policy, steps):
         live = alive & ~dones  # the state after a done is the next episode's start
         passed |= live & (env.base_pos[:, 0] >= goal)
-        fell |= alive & dones & ~extras["time_outs"]
+        falls = alive & dones & ~extras["time_outs"]
+        fell |= falls
+        fell_by_contact |= falls & env.contact_fall_buf
+        left_lane |= falls & env.left_lane_buf
         new = env.collision_labels & live.unsqueeze(1) & ~touched
         for e, j in new.nonzero().tolist():  # rare: a link's first touch in an env
             first_contacts[e].append(names[j])
@@ -55,6 +61,8 @@ def trace(env, policy, steps: int, every: int) -> dict:
     summary = {
         "passed": round(float(passed.float().mean()), 4),
         "fell": round(float(fell.float().mean()), 4),
+        "fell_by_contact": round(float(fell_by_contact.float().mean()), 4),
+        "left_lane": round(float(left_lane.float().mean()), 4),
         "final_base_x": round(float(env.base_pos[:, 0].mean()), 3),
     }
     return {"rows": rows, "first_contacts": first_contacts, "summary": summary}
