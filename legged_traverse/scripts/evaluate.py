@@ -21,24 +21,10 @@ import torch
 import legged_traverse
 import legged_traverse.envs  # noqa: F401
 from legged_traverse.registry import task_registry
-from legged_traverse.scripts.play import configure_for_play
+from legged_traverse.scripts.play import configure_for_play, policy_steps
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
-
-
-def policy_steps(env, policy, steps: int):
-    """Step ``env`` under ``policy`` ``steps`` times, yielding ``(t, dones, extras)`` after each step; a recurrent
-    policy's memory resets with its env. Iterate it under ``torch.inference_mode()``."""
-    obs = env.get_observations()
-    recurrent = getattr(policy, "is_recurrent", False)
-    if recurrent:
-        policy.reset()
-    for t in range(steps):
-        obs, _, dones, extras = env.step(policy(obs))
-        if recurrent:
-            policy.reset(dones)
-        yield t, dones, extras
 
 
 @torch.inference_mode()
@@ -54,7 +40,7 @@ def success_rates(env, policy, steps: int) -> dict:
     fell = torch.zeros_like(alive)
     fell_by_contact = torch.zeros_like(alive)
     left_lane = torch.zeros_like(alive)
-    for _, dones, extras in policy_steps(env, policy, steps):
+    for _, _, dones, extras in policy_steps(env, policy, steps):
         x = env.base_pos[:, 0]
         best = torch.where(alive & ~dones, torch.maximum(best, x), best)
         passed |= alive & ~dones & (x >= goal)

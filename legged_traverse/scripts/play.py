@@ -28,6 +28,20 @@ def configure_for_play(env_cfg) -> None:
     env_cfg.domain_rand.push_robots = False
 
 
+def policy_steps(env, policy, steps: int):
+    """Step ``env`` under ``policy`` ``steps`` times, yielding ``(t, rewards, dones, extras)`` after each step; a
+    recurrent policy's memory resets with its env. Iterate it under ``torch.inference_mode()``."""
+    obs = env.get_observations()
+    recurrent = getattr(policy, "is_recurrent", False)
+    if recurrent:
+        policy.reset()
+    for t in range(steps):
+        obs, rew, dones, extras = env.step(policy(obs))
+        if recurrent:
+            policy.reset(dones)  # the hidden state resets with the env
+        yield t, rew, dones, extras
+
+
 @torch.inference_mode()
 def rollout(env, policy, steps: int, recorder=None) -> dict:
     """Roll ``policy`` out for ``steps`` env steps and summarise velocity tracking.
@@ -36,16 +50,8 @@ def rollout(env, policy, steps: int, recorder=None) -> dict:
         ``lin_vel_error``: mean |v_xy − v_cmd,xy| [m/s] over all envs and steps (commanded v in the task's range),
         ``mean_reward_per_step``, ``terminations`` (non-time-out resets), ``nonfinite_resets``.
     """
-    obs = env.get_observations()
     err_sum, rew_sum, terms = 0.0, 0.0, 0
-    recurrent = getattr(policy, "is_recurrent", False)
-    if recurrent:
-        policy.reset()
-    for t in range(steps):
-        actions = policy(obs)
-        obs, rew, dones, extras = env.step(actions)
-        if recurrent:
-            policy.reset(dones)  # the hidden state resets with the env
+    for t, rew, dones, extras in policy_steps(env, policy, steps):
         err_sum += float(extras["log"]["/metrics/lin_vel_error"])
         rew_sum += float(rew.mean())
         terms += int((dones & ~extras["time_outs"]).sum())

@@ -17,7 +17,8 @@ import json
 import torch
 
 import legged_traverse.envs  # noqa: F401
-from legged_traverse.scripts.evaluate import evaluation_cfgs, load_env_and_policy, policy_steps
+from legged_traverse.scripts.evaluate import evaluation_cfgs, load_env_and_policy
+from legged_traverse.scripts.play import policy_steps
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.utils.cli import base_parser, one_line_errors
 
@@ -35,7 +36,7 @@ def trace(env, policy, steps: int, every: int) -> dict:
     touched = torch.zeros(env.num_envs, len(names), dtype=torch.bool, device=env.device)
     first_contacts: list[list[str]] = [[] for _ in range(env.num_envs)]
     rows = []
-    for t, dones, extras in policy_steps(env, policy, steps):
+    for t, _, dones, extras in policy_steps(env, policy, steps):
         live = alive & ~dones  # the state after a done is the next episode's start
         passed |= live & (env.base_pos[:, 0] >= goal)
         falls = alive & dones & ~extras["time_outs"]
