@@ -27,6 +27,32 @@ from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
 
 
+class FirstEpisodes:
+    """How each env's first episode ends, booked step by step: it passed its obstacle's goal line, or it fell
+    (a termination contact, a tilt, or leaving the lane) before the time-out."""
+
+    def __init__(self, env) -> None:
+        self.env = env
+        self.alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
+        self.passed = torch.zeros_like(self.alive)
+        self.fell = torch.zeros_like(self.alive)
+        self.fell_by_contact = torch.zeros_like(self.alive)
+        self.left_lane = torch.zeros_like(self.alive)
+
+    def update(self, dones: torch.Tensor, extras: dict) -> torch.Tensor:
+        """Book one step; returns ``alive``: the envs whose state is still their first episode's (after a done it is
+        the next episode's start)."""
+        env = self.env
+        live = self.alive & ~dones
+        self.passed |= live & (env.base_pos[:, 0] >= env.course.goal_x)
+        falls = self.alive & dones & ~extras["time_outs"]
+        self.fell |= falls
+        self.fell_by_contact |= falls & env.contact_fall_buf
+        self.left_lane |= falls & env.left_lane_buf
+        self.alive = live
+        return live
+
+
 @torch.inference_mode()
 def success_rates(env, policy, steps: int) -> dict:
     """Roll out one episode per env; per obstacle type, the success rate and mean normalised displacement."""
@@ -35,20 +61,11 @@ def success_rates(env, policy, steps: int) -> dict:
     x0 = env.base_pos[:, 0].clone()
     level = course.level.clone()  # each env's level in its first episode (resets may redraw it)
     best = x0.clone()
-    alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
-    passed = torch.zeros_like(alive)
-    fell = torch.zeros_like(alive)
-    fell_by_contact = torch.zeros_like(alive)
-    left_lane = torch.zeros_like(alive)
+    episodes = FirstEpisodes(env)
     for _, _, dones, extras in policy_steps(env, policy, steps):
-        x = env.base_pos[:, 0]
-        best = torch.where(alive & ~dones, torch.maximum(best, x), best)
-        passed |= alive & ~dones & (x >= goal)
-        falls = alive & dones & ~extras["time_outs"]
-        fell |= falls
-        fell_by_contact |= falls & env.contact_fall_buf
-        left_lane |= falls & env.left_lane_buf
-        alive &= ~dones
+        alive = episodes.update(dones, extras)
+        best = torch.where(alive, torch.maximum(best, env.base_pos[:, 0]), best)
+    passed, fell = episodes.passed, episodes.fell
     frac = ((best - x0) / (goal - x0)).clamp(0.0, 1.0)
     out = {}
     for k, name in enumerate(course.names):
@@ -57,8 +74,8 @@ def success_rates(env, policy, steps: int) -> dict:
             "success_rate": round(float(passed[mine].float().mean()), 4),
             "mean_displacement": round(float(frac[mine].mean()), 4),
             "fall_rate": round(float(fell[mine].float().mean()), 4),
-            "fell_by_contact": round(float(fell_by_contact[mine].float().mean()), 4),
-            "left_lane": round(float(left_lane[mine].float().mean()), 4),
+            "fell_by_contact": round(float(episodes.fell_by_contact[mine].float().mean()), 4),
+            "left_lane": round(float(episodes.left_lane[mine].float().mean()), 4),
             "envs": int(mine.sum()),
             "by_level": per_level(passed, mine, level, course.values[k]),
         }

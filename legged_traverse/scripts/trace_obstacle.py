@@ -17,7 +17,7 @@ import json
 import torch
 
 import legged_traverse.envs  # noqa: F401
-from legged_traverse.scripts.evaluate import evaluation_cfgs, load_env_and_policy
+from legged_traverse.scripts.evaluate import FirstEpisodes, evaluation_cfgs, load_env_and_policy
 from legged_traverse.scripts.play import policy_steps
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.utils.cli import base_parser, one_line_errors
@@ -27,27 +27,16 @@ from legged_traverse.utils.cli import base_parser, one_line_errors
 def trace(env, policy, steps: int, every: int) -> dict:
     """Roll out one episode per env; returns ``rows`` (every ``every`` steps), ``first_contacts`` and ``summary``."""
     names = list(env.link_names)
-    goal = env.course.goal_x
-    alive = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
-    passed = torch.zeros_like(alive)
-    fell = torch.zeros_like(alive)
-    fell_by_contact = torch.zeros_like(alive)
-    left_lane = torch.zeros_like(alive)
+    episodes = FirstEpisodes(env)
     touched = torch.zeros(env.num_envs, len(names), dtype=torch.bool, device=env.device)
     first_contacts: list[list[str]] = [[] for _ in range(env.num_envs)]
     rows = []
     for t, _, dones, extras in policy_steps(env, policy, steps):
-        live = alive & ~dones  # the state after a done is the next episode's start
-        passed |= live & (env.base_pos[:, 0] >= goal)
-        falls = alive & dones & ~extras["time_outs"]
-        fell |= falls
-        fell_by_contact |= falls & env.contact_fall_buf
-        left_lane |= falls & env.left_lane_buf
-        new = env.collision_labels & live.unsqueeze(1) & ~touched
+        alive = episodes.update(dones, extras)
+        new = env.collision_labels & alive.unsqueeze(1) & ~touched
         for e, j in new.nonzero().tolist():  # rare: a link's first touch in an env
             first_contacts[e].append(names[j])
         touched |= new
-        alive = live
         if (t + 1) % every == 0 and alive.any():
             share = env.collision_labels[alive].float().mean(dim=0)
             rows.append(
@@ -60,10 +49,10 @@ def trace(env, policy, steps: int, every: int) -> dict:
                 }
             )
     summary = {
-        "passed": round(float(passed.float().mean()), 4),
-        "fell": round(float(fell.float().mean()), 4),
-        "fell_by_contact": round(float(fell_by_contact.float().mean()), 4),
-        "left_lane": round(float(left_lane.float().mean()), 4),
+        "passed": round(float(episodes.passed.float().mean()), 4),
+        "fell": round(float(episodes.fell.float().mean()), 4),
+        "fell_by_contact": round(float(episodes.fell_by_contact.float().mean()), 4),
+        "left_lane": round(float(episodes.left_lane.float().mean()), 4),
         "final_base_x": round(float(env.base_pos[:, 0].mean()), 3),
     }
     return {"rows": rows, "first_contacts": first_contacts, "summary": summary}
