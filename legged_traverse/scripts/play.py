@@ -16,7 +16,7 @@ import legged_traverse
 import legged_traverse.envs  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
-from legged_traverse.utils.deploy import policy_metadata
+from legged_traverse.utils.deploy import onnx_module, policy_metadata
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
@@ -91,7 +91,7 @@ def play(args) -> dict:
     export_dir = os.path.join(logs_root, r.experiment_name, "exported")
     runner.export_policy_to_jit(export_dir, "policy.pt")
     runner.export_policy_to_onnx(export_dir, "policy.onnx")
-    inputs = list(getattr(policy.as_onnx(False), "input_names", ["obs"]))
+    inputs = list(getattr(onnx_module(policy), "input_names", ["obs"]))
     save_yaml_or_json(policy_metadata(env, inputs), os.path.join(export_dir, "policy.json"))
     print(f"exported TorchScript and ONNX policies (+ policy.json) to {export_dir}")
 

@@ -4,11 +4,20 @@ plus the obstacle geometry of the test ranges for the sim-to-sim check."""
 
 from __future__ import annotations
 
+import inspect
 import os
 
 import torch
 
 import legged_traverse
+
+
+def onnx_module(policy) -> torch.nn.Module:
+    """``policy.as_onnx()``, the module rsl-rl exports to ONNX, on every rsl-rl-lib 5.5 release: 5.5.1's
+    ``MLPModel.as_onnx`` requires a ``verbose`` argument, 5.5.2's takes none."""
+    if "verbose" in inspect.signature(policy.as_onnx).parameters:
+        return policy.as_onnx(verbose=False)
+    return policy.as_onnx()
 
 
 def policy_metadata(env, export_inputs: list[str]) -> dict:

@@ -119,7 +119,7 @@ class TeacherModel(MLPModel):
     def as_jit(self) -> nn.Module:
         return _TeacherExport(self)
 
-    def as_onnx(self, verbose: bool) -> nn.Module:
+    def as_onnx(self, verbose: bool = False) -> nn.Module:
         return _TeacherExport(self)
 
 
