@@ -55,6 +55,11 @@ class LeggedRobotCfg:
         damping = 0.5  # PD kd [N m s / rad]
         action_scale = 0.25  # target = default + scale * action
         decimation = 4  # physics steps per policy step
+        # The PD law, legged_gym's by default: tau = clip(kp (q* - q) - kd qd, -tau_max, tau_max) every physics step,
+        # from an unclamped target q* and the model's per-joint torque limits (actuator forcerange). True clamps q* to
+        # the joint range first (the position actuators' ctrlrange): the law of policies trained before 2026-12-16,
+        # which caps e.g. the Go2 knee's extension torque far below its limit; their env_cfg.json records it.
+        clamp_targets_to_joint_range = False
 
     class asset:
         file = ""

@@ -19,6 +19,7 @@ from legged_traverse.envs import commands as cmd_fns
 from legged_traverse.envs import events
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
+from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
 from legged_traverse.utils.config import class_to_dict
@@ -102,12 +103,10 @@ class LeggedRobot(VecEnv):
         return scene
 
     def _configure_model(self, m: mujoco.MjModel) -> None:
-        """Task settings that live in the model: floor friction and the PD gains of the position actuators."""
+        """Task settings that live in the model: floor friction and the PD law of the actuators."""
         c = self.cfg
         m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM), 0] = c.terrain.friction
-        m.actuator_gainprm[:, 0] = c.control.stiffness
-        m.actuator_biasprm[:, 1] = -c.control.stiffness
-        m.actuator_biasprm[:, 2] = -c.control.damping
+        apply_pd_law(m, c.control.stiffness, c.control.damping, c.control.clamp_targets_to_joint_range)
 
     def _init_indices(self) -> None:
         m, c, dev = self.scene.model, self.cfg, self.device

@@ -34,9 +34,10 @@
       <!-- Passive damping is small (0.1, not the 2 used with pure torque motors) because the PD damping
            comes from the position actuators' kv. -->
       <joint damping="0.1" armature="0.01" frictionloss="0.2"/>
-      <!-- PD: force = kp*(ctrl - q) - kv*qdot, clipped to the motor torque limit.
-           ctrlrange = joint range (ctrllimited via autolimits): targets outside the joint range are clipped,
-           so a policy cannot push the PD target beyond the mechanical limits. -->
+      <!-- PD: force = kp*(ctrl - q) - kv*qdot, clipped to the motor torque limit (forcerange).
+           ctrlrange = joint range. The tasks turn ctrllimited off by default (legged_gym's law: the target is not
+           clamped, only the torque; legged_traverse/sim/actuators.py); control.clamp_targets_to_joint_range keeps
+           the clamp. -->
       <position kp="20" kv="0.5"/>
       <default class="abduction">
         <joint axis="1 0 0" range="-1.0472 1.0472"/>
