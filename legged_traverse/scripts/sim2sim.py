@@ -20,11 +20,14 @@ import sys
 import mujoco
 import numpy as np
 
+from legged_traverse.sim.actuators import apply_pd_law
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
-    """Robot + floor + static obstacle boxes; PD gains from the metadata. Returns model, qpos and qvel indices."""
+    """Robot + floor + static obstacle boxes; the PD law and solver settings from the metadata. Returns model, qpos
+    and qvel indices."""
     spec = mujoco.MjSpec.from_file(os.path.join(ROOT, meta["robot_xml"]))
     spec.option.timestep = meta["sim_dt"]
     floor = spec.worldbody.add_geom()
@@ -37,9 +40,12 @@ def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in order]
     if names != meta["joint_names"]:
         raise ValueError(f"policy joint order {meta['joint_names']} does not match the model's {names}")
-    m.actuator_gainprm[:, 0] = meta["kp"]
-    m.actuator_biasprm[:, 1] = -meta["kp"]
-    m.actuator_biasprm[:, 2] = -meta["kd"]
+    # policy.json files exported before the PD-law option were trained with targets clamped to the joint range
+    law = meta.get("pd_law", {"clamp_targets_to_joint_range": True})
+    apply_pd_law(m, meta["kp"], meta["kd"], law["clamp_targets_to_joint_range"])
+    solver = meta.get("solver")
+    if solver:
+        m.opt.iterations, m.opt.ls_iterations = solver["iterations"], solver["ls_iterations"]
     return m, m.jnt_qposadr[order], m.jnt_dofadr[order]
 
 

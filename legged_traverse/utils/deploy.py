@@ -10,6 +10,17 @@ import os
 import torch
 
 import legged_traverse
+from legged_traverse.sim.actuators import torque_limits
+
+# What each policy observation term is, in words a deploy loop written from policy.json alone needs.
+TERM_MEANINGS = {
+    "base_ang_vel": "base angular velocity in the base (body) frame, rad/s: the IMU gyro",
+    "projected_gravity": "unit gravity vector in the base frame ((0, 0, -1) standing level)",
+    "commands": "(v_x, v_y, yaw rate) command, each times commands_scale",
+    "dof_pos": "joint angles minus default_joint_pos, in joint_names order, rad",
+    "dof_vel": "joint velocities, rad/s",
+    "actions": "the policy's previous output after clipping to clip_actions (before action_scale); zeros at start",
+}
 
 
 def onnx_module(policy) -> torch.nn.Module:
@@ -32,6 +43,8 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
         "default_joint_pos": env.default_dof_pos.squeeze(0).tolist(),
         "kp": float(c.control.stiffness),
         "kd": float(c.control.damping),
+        "pd_law": pd_law(env),
+        "solver": solver_settings(env),
         "action_scale": float(c.control.action_scale),
         "clip_actions": float(c.normalization.clip_actions),
         "sim_dt": float(c.sim.dt),
@@ -49,13 +62,62 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
             "heading_stiffness": float(c.commands.heading_stiffness),
             "ang_vel_yaw_limits": list(c.commands.ranges.ang_vel_yaw),
             "lin_vel_x_range": list(c.commands.ranges.lin_vel_x),
+            "heading_law": "yaw_rate = clip(heading_stiffness * wrap_to_pi(heading - yaw), *ang_vel_yaw_limits); "
+            "heading 0 = the course's +x, the direction the robot starts facing",
         },
         "inputs": export_inputs,
+        "episode": episode_rules(env),
     }
+    terms = meta["observation"]["terms"]
+    meta["observation"]["meanings"] = {t["name"]: TERM_MEANINGS.get(t["name"], "") for t in terms}
+    if int(env.history_length):
+        meta["observation"]["history"] = (
+            "history_in holds the last history_length policy observations before this step, oldest first; at start "
+            "fill it with copies of the first observation. The ONNX appends the current observation itself and "
+            "returns the updated window as history_out: feed it back next step."
+        )
     if hasattr(env, "course"):
         meta["obstacles"] = obstacle_geometry(env)
         meta["lane_half_width"] = float(c.obstacles.lane_half_width)  # sideways, before the goal line: failed
     return meta
+
+
+def pd_law(env) -> dict:
+    """The joint torque law the policy was trained with, per physics step (``legged_traverse/sim/actuators.py``)."""
+    c = env.cfg.control
+    return {
+        "formula": "tau = clip(kp * (q_target - q) - kd * qd, -torque_limits, torque_limits), "
+        "q_target = default_joint_pos + action_scale * action, held over decimation physics steps",
+        "clamp_targets_to_joint_range": bool(c.clamp_targets_to_joint_range),
+        "torque_limits": torque_limits(env.scene.model).tolist(),
+    }
+
+
+def solver_settings(env) -> dict:
+    o = env.scene.model.opt
+    return {
+        "timestep": float(o.timestep),
+        "iterations": int(o.iterations),
+        "ls_iterations": int(o.ls_iterations),
+        "cone": "pyramidal" if int(o.cone) == 0 else "elliptic",
+        "integrator": ["Euler", "RK4", "implicit", "implicitfast"][int(o.integrator)],
+    }
+
+
+def episode_rules(env) -> dict:
+    """How training episodes start and end (what a deploy test should reproduce)."""
+    c = env.cfg
+    rules = {
+        "fall_contacts_on": list(c.asset.terminate_after_contacts_on),
+        "contact_force_threshold": float(c.asset.contact_force_threshold),
+        "fall_tilt": "projected_gravity z > -0.5 (tilted past 60 degrees)",
+        "length_s": float(env.max_episode_length_s),
+        "start_dof_pos": f"default_joint_pos * U{list(c.init_state.dof_pos_reset_scale)} per joint",
+        "start_base_velocity": f"U(-{c.init_state.base_vel_reset}, {c.init_state.base_vel_reset}) per axis (lin, ang)",
+    }
+    if hasattr(c, "obstacles"):
+        rules["lane"] = "ends as a failure when the base is more than lane_half_width sideways before the goal line"
+    return rules
 
 
 def obstacle_geometry(env) -> dict:
