@@ -171,3 +171,20 @@ def test_bad_input_is_refused_at_start_up():
         cfg.env.num_envs = 1
         cfg.domain_rand.friction_range = [-0.5, 1.0]
         task_registry.make_env("go2_flat", cfg, verbose=False)
+
+
+@pytest.mark.parametrize(
+    "task, key",
+    [
+        ("go2_flat", "contact_force_threshold"),
+        ("go2_traverse", "contact_force_threshold"),
+        ("go2_traverse", "collision_force_threshold"),
+    ],
+)
+def test_negative_force_thresholds_are_refused(task, key):
+    """Below 0 N every link reads as in contact (every episode ends after a step) or as colliding in free space."""
+    cfg, _ = task_registry.make_cfgs(task)
+    cfg.env.num_envs = 1
+    setattr(cfg.asset, key, -1.0)
+    with pytest.raises(ValueError, match=f"asset.{key} must be >= 0"):
+        task_registry.make_env(task, cfg, verbose=False)

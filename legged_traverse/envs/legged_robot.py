@@ -83,6 +83,11 @@ class LeggedRobot(VecEnv):
         events.check_range("added_mass_range", dr.added_mass_range)
         events.check_range("com_displacement_range", dr.com_displacement_range)
         events.check_range("motor_strength_range", dr.motor_strength_range, 0.0)
+        if not float(self.cfg.asset.contact_force_threshold) >= 0.0:
+            raise ValueError(
+                f"asset.contact_force_threshold must be >= 0 N, got {self.cfg.asset.contact_force_threshold} "
+                "(below 0 every link reads as in contact and every episode ends after one step)"
+            )
         if self.cfg.control.decimation < 1:
             raise ValueError(f"control.decimation must be at least 1, got {self.cfg.control.decimation}")
         if int(getattr(self.cfg.observations, "history_length", 0)) < 0:

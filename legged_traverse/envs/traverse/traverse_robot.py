@@ -38,6 +38,11 @@ class LeggedTraverse(LeggedRobot):
                 f"obstacles.stall_timeout_s must be >= 0 (0 = off) and, when on, stall_progress positive; got "
                 f"{o.stall_timeout_s} and {o.stall_progress}"
             )
+        if not float(self.cfg.asset.collision_force_threshold) >= 0.0:
+            raise ValueError(
+                f"asset.collision_force_threshold must be >= 0 N, got {self.cfg.asset.collision_force_threshold} "
+                "(below 0 links in free space read as colliding)"
+            )
         cd = self.cfg.collision_domain
         collision.grid_offsets(tuple(cd.size), float(cd.resolution))
 
