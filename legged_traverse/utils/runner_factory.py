@@ -12,7 +12,16 @@ def runner_class(train_cfg) -> type:
     return resolve_callable(train_cfg.runner.class_name)
 
 
+def rerun_recorder(path: str, env, num_envs: int):
+    """A rerun recording of ``num_envs`` envs (ImportError without rerun-sdk): what runners record rollouts with."""
+    from legged_traverse.recording.rerun_recorder import RerunRecorder
+
+    return RerunRecorder(path, env, num_envs=num_envs)
+
+
 def make_runner(env, train_cfg, log_dir: str | None, device: str):
     runner = runner_class(train_cfg)(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
+    if hasattr(runner, "recorder_factory"):
+        runner.recorder_factory = rerun_recorder
     runner.time_limit_s = getattr(train_cfg.runner, "time_limit_s", None)
     return runner

@@ -1,9 +1,10 @@
-"""OnPolicyRunner for the teacher: logs the estimators' quality and, when rerun is installed, records a few envs of
+"""OnPolicyRunner for the teacher: logs the estimators' quality and, given a recorder factory, records a few envs of
 one training rollout every ``record_interval`` iterations to ``<run>/recordings/it_<it>.rrd``."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 
 from rsl_ext.runners.on_policy_runner import LeggedOnPolicyRunner
 
@@ -42,8 +43,12 @@ class TeacherRunner(LeggedOnPolicyRunner):
     """Adds ``Estimator/*`` scalars (per-link collision precision/recall, velocity RMSE, ROA gap) to TensorBoard.
 
     Extra runner settings: ``record_interval`` (iterations between rollout recordings, 0 = never) and
-    ``record_envs`` (how many envs to record).
+    ``record_envs`` (how many envs to record). Recordings need ``recorder_factory``: ``factory(path, env, num_envs)``
+    returns an object with ``log_step(env, t)`` and ``close()``, or raises ImportError where its backend is missing
+    (recording then stops); the runner knows no recorder of its own.
     """
+
+    recorder_factory: Callable | None = None
 
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu") -> None:
         self.record_interval = int(train_cfg.pop("record_interval", 0))
@@ -82,13 +87,14 @@ class TeacherRunner(LeggedOnPolicyRunner):
     def _arm_recording(self, it: int) -> None:
         if not self.record_interval or self.logger.log_dir is None or it % self.record_interval:
             return
+        if self.recorder_factory is None:
+            self.record_interval = 0
+            return
         try:
-            from legged_traverse.recording.rerun_recorder import RerunRecorder
-
             path = os.path.join(self.logger.log_dir, "recordings", f"it_{it}.rrd")
-            self.env.recorder = RerunRecorder(path, self.env._env, num_envs=self.record_envs)
+            self.env.recorder = self.recorder_factory(path, self.env._env, self.record_envs)
         except ImportError:
-            self.record_interval = 0  # rerun not installed (e.g. on the GPU machine): train without recordings
+            self.record_interval = 0  # the recorder's backend is not installed (e.g. on the GPU machine)
             return
         self.env.t = 0
         self.env.steps_left = int(self.cfg["num_steps_per_env"])
