@@ -15,6 +15,7 @@ import torch
 import torch.nn.functional as F
 from rsl_rl.algorithms import PPO
 
+from rsl_ext.algorithms.reward_normalization import ReturnScaler
 from rsl_ext.algorithms.schedules import schedule_value, validate_schedule
 
 DEFAULT_AUX = {
@@ -33,9 +34,18 @@ DEFAULT_AUX = {
 
 
 class PPOAux(PPO):
-    """rsl-rl PPO with the auxiliary estimator losses (see module doc). ``aux_cfg`` overrides :data:`DEFAULT_AUX`."""
+    """rsl-rl PPO with the auxiliary estimator losses (see module doc). ``aux_cfg`` overrides :data:`DEFAULT_AUX`.
 
-    def __init__(self, actor, critic, storage, aux_cfg: dict | None = None, **ppo_kwargs) -> None:
+    ``reward_normalization``: divide the rewards PPO learns from by a running std of the discounted return
+    (:class:`~rsl_ext.algorithms.reward_normalization.ReturnScaler`); the runner still logs raw rewards.
+
+    Everything it learns with goes into :meth:`save`: the auxiliary optimizer, the update counter that the ROA
+    schedule runs on, and the reward normaliser's moments.
+    """
+
+    def __init__(
+        self, actor, critic, storage, aux_cfg: dict | None = None, reward_normalization: bool = False, **ppo_kwargs
+    ) -> None:
         super().__init__(actor, critic, storage, **ppo_kwargs)
         unknown = sorted(set(aux_cfg or {}) - set(DEFAULT_AUX))
         if unknown:
@@ -48,6 +58,9 @@ class PPOAux(PPO):
         self.aux_optimizer = torch.optim.Adam(self.actor.parameters(), lr=float(self.aux_cfg["learning_rate"]))
         self.update_count = 0
         self.estimator_stats: dict[str, torch.Tensor] = {}
+        self.reward_scaler = (
+            ReturnScaler(storage.num_envs, self.gamma).to(self.device) if reward_normalization else None
+        )
 
     def _active(self, iteration: int) -> bool:
         c = self.aux_cfg
@@ -130,3 +143,42 @@ class PPOAux(PPO):
             "velocity_rmse": (s["vel_se"] / s["n"]).sqrt(),
             "roa_gap": s["roa_gap"] / s["n"],
         }
+
+    # ------------------------------------------------------------------ rollout
+    def process_env_step(self, obs, rewards: torch.Tensor, dones: torch.Tensor, extras: dict) -> None:
+        if self.reward_scaler is not None:
+            rewards = self.reward_scaler(rewards, dones)
+        super().process_env_step(obs, rewards, dones, extras)
+
+    # ------------------------------------------------------------------ checkpoints
+    def save(self) -> dict:
+        saved = super().save()
+        saved["aux_optimizer_state_dict"] = self.aux_optimizer.state_dict()
+        saved["aux_update_count"] = self.update_count
+        if self.reward_scaler is not None:
+            saved["reward_normalizer_state_dict"] = self.reward_scaler.state_dict()
+        return saved
+
+    def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
+        """rsl-rl's load plus this class's state. ``afresh`` lists what the checkpoint did not hold (a checkpoint from
+        before these keys, or a shipped one without optimizer state); the update counter then continues from the
+        checkpoint's iteration, what it would have been had every earlier chunk kept it."""
+        resumed = super().load(loaded_dict, load_cfg, strict)
+        self.afresh: list[str] = []
+        with_optimizer = load_cfg is None or load_cfg.get("optimizer")
+        if with_optimizer and "aux_optimizer_state_dict" in loaded_dict:
+            self.aux_optimizer.load_state_dict(loaded_dict["aux_optimizer_state_dict"])
+        else:
+            self.afresh.append("the auxiliary optimizer")
+        if resumed:
+            if "aux_update_count" in loaded_dict:
+                self.update_count = int(loaded_dict["aux_update_count"])
+            else:
+                self.update_count = int(loaded_dict.get("iter", 0))
+                self.afresh.append(f"the ROA schedule's update counter (taken as the iteration, {self.update_count})")
+        if self.reward_scaler is not None:
+            if "reward_normalizer_state_dict" in loaded_dict:
+                self.reward_scaler.load_state_dict(loaded_dict["reward_normalizer_state_dict"])
+            else:
+                self.afresh.append("the reward normaliser")
+        return resumed

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import os
+import random
 import time
 
+import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
-from legged_traverse.utils.io import atomic_torch_save
+from rsl_ext.io import atomic_torch_save, remove_stale_temps
 
 
 class CheckpointError(RuntimeError):
@@ -36,7 +38,6 @@ def load_cfg_for(loaded: dict, load_cfg: dict | None, parts: tuple[str, ...]) ->
     ``scripts/ship_policy.py``): then every part but the optimizer, which starts afresh."""
     if load_cfg is not None or "optimizer_state_dict" in loaded:
         return load_cfg
-    print("checkpoint holds no optimizer state (a shipped policy): the optimizer starts afresh")
     return {**{p: True for p in parts}, "iteration": True, "optimizer": False}
 
 
@@ -59,13 +60,31 @@ def _mismatch_summary(model: torch.nn.Module, state: dict) -> str:
     return " | ".join(parts) or "unknown difference"
 
 
+def rng_state() -> dict:
+    """The random generators a run draws from (torch on CPU and CUDA, numpy, Python)."""
+    state = {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
+    if torch.cuda.is_available() and torch.cuda.is_initialized():
+        state["cuda"] = torch.cuda.get_rng_state_all()
+    return state
+
+
+def set_rng_state(state: dict) -> None:
+    torch.set_rng_state(state["torch"].cpu())
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+    if "cuda" in state and torch.cuda.is_available() and len(state["cuda"]) == torch.cuda.device_count():
+        torch.cuda.set_rng_state_all([s.cpu() for s in state["cuda"]])
+
+
 class _TimeLimitReached(Exception):
     pass
 
 
 class LeggedRunnerMixin:
     """What every legged_traverse runner adds to rsl-rl's: atomic checkpoints (a crash never leaves a half-written
-    file), torchrun set-up that also works on CPU ranks (gloo), and an optional wall-clock limit.
+    file; what a killed save left is removed at the next start) that hold the whole training state (algorithm,
+    curriculum, random generators, the logger's totals), torchrun set-up that also works on CPU ranks (gloo), and an
+    optional wall-clock limit.
 
     ``time_limit_s`` (set by :func:`~legged_traverse.utils.runner_factory.make_runner` from ``--time_limit``): once an
     iteration ends past the limit, the run saves that iteration's checkpoint and returns, as if it had reached
@@ -76,6 +95,7 @@ class LeggedRunnerMixin:
     time_limit_s: float | None = None
 
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        self.remove_stale_temps()
         if not self.time_limit_s:
             return super().learn(num_learning_iterations, init_at_random_ep_len)
         deadline = time.monotonic() + float(self.time_limit_s)
@@ -134,8 +154,17 @@ class LeggedRunnerMixin:
         saved["iter"] = self.current_learning_iteration
         saved["infos"] = infos
         saved["curriculum"] = self.env.curriculum_state() if hasattr(self.env, "curriculum_state") else {}
+        saved["rng_state"] = rng_state()
+        saved["logger_totals"] = {"timesteps": self.logger.tot_timesteps, "time_s": self.logger.tot_time}
         atomic_torch_save(saved, path)
         self.logger.save_model(path, self.current_learning_iteration)
+
+    def remove_stale_temps(self) -> None:
+        """Delete half-written checkpoints that a killed save left in this experiment's runs (one line each)."""
+        log_dir = getattr(self.logger, "log_dir", None)
+        if log_dir:
+            for tmp in remove_stale_temps(os.path.dirname(log_dir)):
+                print(f"removed {tmp}: a checkpoint write that was cut off")
 
     # Checkpoint loading: one read, then the runner's own ``_restore`` (which parts, which error words).
     checkpoint_key = "actor_state_dict"  # a checkpoint without it is not this runner's kind
@@ -157,6 +186,17 @@ class LeggedRunnerMixin:
         if curriculum and hasattr(self.env, "load_curriculum_state"):
             self.env.load_curriculum_state(curriculum)
             print(f"curriculum resumed from {path}")
+        totals = loaded.get("logger_totals")
+        if totals:
+            self.logger.tot_timesteps, self.logger.tot_time = int(totals["timesteps"]), float(totals["time_s"])
+        afresh = [] if "optimizer_state_dict" in loaded else ["the optimizer (a shipped policy keeps none)"]
+        afresh += [part for part in getattr(self.alg, "afresh", []) if part not in afresh]
+        if "rng_state" in loaded and not getattr(self, "is_distributed", False):
+            set_rng_state(loaded["rng_state"])
+        else:  # under torchrun each rank draws its own numbers; the checkpoint holds rank 0's
+            afresh.append("the random number generators")
+        if afresh:
+            print(f"resumed from {path}; starting afresh (not in the checkpoint): {', '.join(afresh)}")
 
     def _apply_configured_learning_rate(self) -> None:
         """rsl-rl's ``load`` takes the learning rate from the checkpoint's optimizer state, so a resumed run would

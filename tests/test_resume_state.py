@@ -1,0 +1,136 @@
+"""A resume equals continuous training: every piece of learning state is in the checkpoint (optimizers, the
+auxiliary update counter the ROA schedule runs on, normalisers, the reward normaliser, random generators, the logger's
+totals). On a dummy env that keeps its own state in the checkpoint too (as the obstacle course keeps its levels), N
+iterations, a save, a fresh process-like start and M more give the same weights as N + M in one run."""
+
+from __future__ import annotations
+
+import copy
+import os
+
+import pytest
+import torch
+
+from rsl_ext.io import remove_stale_temps
+from rsl_ext.runners import TeacherRunner
+from tests.test_teacher import DummyEnv, train_cfg
+
+ROA = {"start": 0.0, "end": 1.0, "start_iter": 1, "end_iter": 5}  # λ changes inside the test's 6 iterations
+
+
+class ResumableDummyEnv(DummyEnv):
+    """DummyEnv whose own state (generator, episode counters, last observation) goes into checkpoints."""
+
+    def curriculum_state(self) -> dict:
+        return {"g": self.g.get_state(), "ep": self.episode_length_buf.clone(), "obs": self.obs.clone()}
+
+    def load_curriculum_state(self, state: dict) -> None:
+        self.g.set_state(state["g"])
+        self.episode_length_buf = state["ep"].clone()
+        self.obs = state["obs"].clone()
+
+
+def config(reward_normalization: bool) -> dict:
+    cfg = train_cfg(aux={"roa_regularizer": ROA})
+    cfg["algorithm"]["reward_normalization"] = reward_normalization
+    return cfg
+
+
+def runner(cfg: dict, log_dir: str, seed: int) -> TeacherRunner:
+    torch.manual_seed(seed)
+    return TeacherRunner(ResumableDummyEnv(seed=0), copy.deepcopy(cfg), log_dir=log_dir, device="cpu")
+
+
+def weights(r) -> dict[str, torch.Tensor]:
+    return {**r.alg.actor.state_dict(), **{f"critic.{k}": v for k, v in r.alg.critic.state_dict().items()}}
+
+
+@pytest.mark.parametrize("reward_normalization", [False, True])
+def test_resume_equals_continuous(tmp_path, reward_normalization):
+    cfg = config(reward_normalization)
+    n, m = 3, 3
+    continuous = runner(cfg, str(tmp_path / "a"), seed=0)
+    continuous.learn(n + m)
+
+    first = runner(cfg, str(tmp_path / "b"), seed=0)
+    first.learn(n)
+    path = os.path.join(first.logger.log_dir, f"model_{first.current_learning_iteration}.pt")
+    resumed = runner(cfg, str(tmp_path / "c"), seed=123)  # another seed: nothing may depend on the new process's draws
+    resumed.resume(path)
+    resumed.learn(m)
+
+    assert resumed.alg.update_count == continuous.alg.update_count == n + m
+    assert resumed.logger.tot_timesteps == continuous.logger.tot_timesteps
+    want, got = weights(continuous), weights(resumed)
+    assert want.keys() == got.keys()
+    for k in want:
+        torch.testing.assert_close(got[k], want[k], rtol=0, atol=0, msg=f"{k} differs after the resume")
+    adam_steps = lambda opt: sorted(float(s["step"]) for s in opt.state.values())  # noqa: E731
+    assert adam_steps(resumed.alg.aux_optimizer) == adam_steps(continuous.alg.aux_optimizer)
+    assert adam_steps(resumed.alg.optimizer) == adam_steps(continuous.alg.optimizer)
+    if reward_normalization:
+        assert int(resumed.alg.reward_scaler.moments.count) == int(continuous.alg.reward_scaler.moments.count) > 0
+
+
+def test_checkpoint_without_the_new_state_says_what_starts_afresh(tmp_path, capsys):
+    cfg = config(reward_normalization=True)
+    first = runner(cfg, str(tmp_path / "b"), seed=0)
+    first.learn(2)
+    path = os.path.join(first.logger.log_dir, "model_1.pt")
+    old = torch.load(path, weights_only=False)
+    for key in ("aux_optimizer_state_dict", "aux_update_count", "reward_normalizer_state_dict", "rng_state"):
+        old.pop(key)
+    old_path = str(tmp_path / "old.pt")
+    torch.save(old, old_path)
+    resumed = runner(cfg, str(tmp_path / "c"), seed=0)
+    resumed.resume(old_path)
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if "afresh" in ln]
+    assert len(lines) == 1
+    for part in ("auxiliary optimizer", "update counter", "reward normaliser", "random number generators"):
+        assert part in lines[0]
+    assert resumed.alg.update_count == 1  # continues from the checkpoint's iteration
+
+
+def test_shipped_checkpoint_keeps_the_counters(tmp_path, capsys):
+    """A slim checkpoint (no optimizer state, as ship_policy writes) still holds the update counter and the RNG."""
+    cfg = config(reward_normalization=False)
+    first = runner(cfg, str(tmp_path / "b"), seed=0)
+    first.learn(2)
+    full = torch.load(os.path.join(first.logger.log_dir, "model_1.pt"), weights_only=False)
+    slim = {k: v for k, v in full.items() if "optimizer" not in k}
+    torch.save(slim, str(tmp_path / "slim.pt"))
+    resumed = runner(cfg, str(tmp_path / "c"), seed=0)
+    resumed.resume(str(tmp_path / "slim.pt"))
+    assert resumed.alg.update_count == 2
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if "afresh" in ln)
+    assert "optimizer" in line and "update counter" not in line
+
+
+def test_stale_temporary_checkpoints_are_removed(tmp_path):
+    run = tmp_path / "exp" / "2026-01-01_00-00-00"
+    run.mkdir(parents=True)
+    stale, fresh, kept = run / ".model_5.pt.abc123.tmp", run / ".model_6.pt.def456.tmp", run / "model_4.pt"
+    for f in (stale, fresh, kept):
+        f.write_bytes(b"x")
+    os.utime(stale, (0, 0))  # untouched for decades: a save that was killed
+    removed = remove_stale_temps(tmp_path / "exp")
+    assert removed == [stale]
+    assert not stale.exists() and fresh.exists() and kept.exists()  # a write in progress elsewhere is left alone
+
+
+def test_return_scaler_divides_by_the_std_of_discounted_returns():
+    from rsl_ext.algorithms.reward_normalization import ReturnScaler
+
+    gamma = 0.5
+    scaler = ReturnScaler(num_envs=2, gamma=gamma)
+    rewards = torch.tensor([[1.0, 2.0], [3.0, -1.0], [0.5, 4.0]])
+    dones = torch.tensor([[False, False], [True, False], [False, False]])
+    seen, g = [], torch.zeros(2)
+    for r, d in zip(rewards, dones):
+        g = g * gamma + r
+        seen.append(g.clone())
+        out = scaler(r, d)
+        g = torch.where(d, torch.zeros_like(g), g)  # env 0's episode ends after step 2: its return restarts
+        std = torch.stack(seen).flatten().std(unbiased=False).clamp(min=scaler.eps)
+        torch.testing.assert_close(out, r / std)
+    torch.testing.assert_close(scaler.returns, g)
