@@ -216,6 +216,18 @@ def test_collision_counts_links_above_threshold():
     close(REWARDS["collision"](s), [0.0, 2.0, float(PEN), 1.0])
 
 
+def test_collision_force_saturates_per_link():
+    s = make_state(penalized_contact_force=torch.zeros(N, PEN))
+    f_sat = 20.0
+    s.cfg.rewards.collision_force_saturation = f_sat
+    f = torch.zeros(N, PEN)
+    f[1, 0] = 5.0  # a graze: a quarter
+    f[2, :3] = torch.tensor([f_sat, 2 * f_sat, 500.0])  # hard contacts count one each
+    f[3] = f_sat / 2
+    s.penalized_contact_force = f
+    close(REWARDS["collision_force"](s), [0.0, 0.25, 3.0, PEN / 2])
+
+
 def test_termination_only_for_non_timeout_resets():
     s = make_state(
         reset_buf=torch.tensor([True, True, False, False]),
@@ -280,6 +292,7 @@ KNOWN_ANSWER_TESTS = {
     "dof_acc",
     "action_rate",
     "collision",
+    "collision_force",
     "termination",
     "dof_pos_limits",
     "stand_still",

@@ -28,6 +28,7 @@ NEW_TERMS = {
     "yaw_tracking",
     "hip_position",
     "collision_links",
+    "overspeed",
     "delta_torques",
     "action_rate_norm",
     "dof_error",
@@ -123,7 +124,7 @@ def close(actual: torch.Tensor, expected) -> None:
 def test_registers_exactly_the_new_terms_without_clobbering(rt):
     registered = {n for n, f in REWARDS.items() if f.__module__ == MODULE}
     assert registered == NEW_TERMS
-    assert len(BASE_TERMS) == 16
+    assert len(BASE_TERMS) == 17
     for name in BASE_TERMS:
         assert REWARDS[name] is getattr(base_rewards, name), f"{name} was replaced"
     for name in NEW_TERMS:
@@ -265,6 +266,22 @@ def test_collision_links_counts_flagged_links(rt):
     r = REWARDS["collision_links"](make_state(collision_labels=labels))
     assert r.dtype == torch.float32
     close(r, [0.0, 1.0, 4.0, float(LINKS)])
+
+
+def test_overspeed_penalises_only_speed_above_the_command(rt):
+    cmd = torch.zeros(N, 4)
+    cmd[:, 0] = torch.tensor([0.5, 0.5, 0.5, 0.05])  # the last is a standing command
+    vel = torch.zeros(N, 3)
+    vel[:, 0] = torch.tensor([0.3, 0.5, 1.5, 1.0])
+    close(REWARDS["overspeed"](make_state(commands=cmd, base_lin_vel=vel)), [0.0, 0.0, 1.0, 0.0])
+
+
+def test_overspeed_measures_speed_along_the_commanded_heading(rt):
+    cmd = torch.zeros(2, 4)
+    cmd[:, 0], cmd[:, 3] = 0.5, math.pi / 3  # heading 60 degrees off the base's yaw (0)
+    vel = torch.zeros(2, 3)
+    vel[:, 0] = torch.tensor([1.0, 2.0])  # along the heading: 0.5 and 1.0
+    close(REWARDS["overspeed"](make_state(2, commands=cmd, base_lin_vel=vel)), [0.0, 0.25])
 
 
 # ============================================================================ regularisation

@@ -107,6 +107,7 @@ class LeggedRobotCfg:
         base_height_target = 0.3
         feet_air_time_target = 0.5  # [s]
         feet_clearance_target = 0.08  # [m] height of a swinging foot's centre (feet_clearance)
+        collision_force_saturation = 20.0  # [N] a penalised link's contact force at which collision_force counts 1
 
     class normalization:
         class obs_scales:

@@ -134,6 +134,19 @@ def collision(s) -> torch.Tensor:
 
 
 @reward
+def collision_force(s) -> torch.Tensor:
+    """Contact force on the penalised links, each link's share saturating at one:
+    ``sum_i min(|F_i| / F_sat, 1)`` with ``F_sat = cfg.rewards.collision_force_saturation`` [N].
+
+    Table III's collision term is "the forces applied to each link" (eq. 7). In newtons it would outweigh every other
+    term at the first knock; saturated at ``F_sat`` a hard contact costs as much as in legged_gym's count of links in
+    contact, a graze of a few newtons a fraction of it.
+    """
+    f_sat = float(s.cfg.rewards.collision_force_saturation)
+    return torch.clamp(s.penalized_contact_force / f_sat, max=1.0).sum(dim=1)
+
+
+@reward
 def termination(s) -> torch.Tensor:
     """1 for a terminal (non-time-out) step."""
     return (s.reset_buf & ~s.time_out_buf).float()

@@ -36,6 +36,7 @@ __all__ = [
     "goal_reached",
     "goal_velocity",
     "hip_position",
+    "overspeed",
     "yaw_tracking",
 ]
 
@@ -69,6 +70,20 @@ def goal_velocity(s) -> torch.Tensor:
     ratio = torch.abs(torch.minimum(p, safe_cmd) / safe_cmd)
     gain = rw.goal_velocity_k_positive * (p > 0).float() + rw.goal_velocity_k_negative * (p < 0).float()
     return gain * ratio * moving.float()
+
+
+@reward
+def overspeed(s) -> torch.Tensor:
+    """``max(p - v_cmd, 0)²``, ``p`` the forward speed along the commanded heading as in :func:`goal_velocity`.
+
+    Not in Table III. The goal-velocity reward is capped at the commanded speed and nothing else minds a faster gait,
+    so a policy trained on it alone runs at ~1.6 m/s whatever it is told; this term makes the command an upper bound
+    too. Zero for standing commands.
+    """
+    v_cmd = s.commands[:, 0]
+    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
+    moving = v_cmd >= s.cfg.commands.small_command_threshold
+    return torch.square(torch.clamp(p - v_cmd, min=0.0)) * moving.float()
 
 
 @reward

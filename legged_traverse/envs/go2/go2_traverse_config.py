@@ -56,10 +56,15 @@ class Go2TraverseCfg(Go2FlatCfg):
             goal_velocity = 1.5
             yaw_tracking = 0.5
             hip_position = -0.5
-            # Table III: -10. A count of links, not the paper's forces, so its weight is ours to set: at -10 (-0.2 per
-            # link and step, 7x the best goal-velocity step) the teacher from scratch stopped in front of obstacles and
-            # walked out of the lane; -2 trained the shipped teacher (docs/teacher_collision_weight.md).
-            collision_links = -2.0
+            # Table III's collision term at its -10: contact force on the penalised links (asset.penalize_contacts_on:
+            # thighs and calves, as legged_gym), saturating at rewards.collision_force_saturation per link. The head
+            # and hips that probe an obstacle are free. The shipped teacher was trained with collision_links = -2
+            # instead (every link in contact with an obstacle, counted); a GPU A/B of the two is owed.
+            collision_force = -10.0
+            collision_links = 0.0
+            # Not in Table III: forward speed above the command, squared. Without it the shipped teacher runs
+            # ~1.6 m/s at every command from 0.4 to 1.0 m/s (docs/results/speed_sweep.jsonl).
+            overspeed = -2.0
             lin_vel_z = -0.5
             ang_vel_xy = -0.01
             dof_acc = -2.5e-7
@@ -108,6 +113,8 @@ class Go2TraverseCfgPPO(Go2FlatCfgPPO):
 
     class algorithm(Go2FlatCfgPPO.algorithm):
         class_name = "rsl_ext.algorithms.ppo_aux:PPOAux"
+        # Table V: yes. Off until a GPU A/B shows it costs no success (rsl_ext/algorithms/reward_normalization.py).
+        reward_normalization = False
         learning_rate = 2.0e-4
         schedule = "fixed"
         gamma = 0.99

@@ -87,6 +87,9 @@ class LeggedTraverse(LeggedRobot):
         super()._read_physics_state()
         force = self.sim.sensordata[:, self.obstacle_force_idx]  # (n, links, 3), world frame
         self.link_obstacle_force = torch.norm(force, dim=-1)
+        # the penalised links' contact force against anything, floor and obstacles (legged_gym's contact forces)
+        floor = self.sim.sensordata[:, self.floor_force_idx]
+        self.penalized_contact_force = torch.norm(floor + force, dim=-1)[:, self.penalized_idx]
         self.feet_force = self.feet_force + force[:, self.feet_idx]  # ground + obstacle support/stumble forces
         self.collision_labels = collision.link_collisions(
             force,
