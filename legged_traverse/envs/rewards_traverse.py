@@ -79,7 +79,7 @@ def goal_reached(s) -> torch.Tensor:
 
     Not in Table III. Getting over an obstacle pays, on its own, only the goal-velocity reward of walking on
     afterwards, while the risk of trying (collisions, the fall penalty) comes first; a one-off bonus for the crossing
-    weighs against that (docs/highland.md). Scale 0 by default.
+    weighs against that (docs/experiments/2026-12-14_highland.md). Scale 0 by default.
     """
     return s.goal_crossed.float() * (1.0 - termination(s))
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Two training arms side by side on one GPU, one resumable chunk each (an A/B; see docs/gpu_workflow.md).
+# Two training arms side by side on one GPU, one resumable chunk each (an A/B; see docs/guides/gpu_workflow.md).
 #
 #   ARM_A="--set …" ARM_B="--set …" bash legged_traverse/scripts/ab_chunk.sh TASK SECONDS new|resume [train.py args...]
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One resumable chunk of training, for lent or pre-emptible GPU machines (see docs/gpu_workflow.md):
+# One resumable chunk of training, for lent or pre-emptible GPU machines (see docs/guides/gpu_workflow.md):
 #
 #   bash legged_traverse/scripts/train_chunk.sh TASK FROM SECONDS [train.py args...]
 #

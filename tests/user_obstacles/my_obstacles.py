@@ -1,4 +1,4 @@
-"""A user's own obstacle type and task, defined outside the legged_traverse package (see docs/adding_obstacles.md).
+"""A user's own obstacle type and task, defined outside the legged_traverse package (docs/guides/adding_obstacles.md).
 
 Importing this module registers the obstacle type ``stairs`` (defining an ``Obstacle`` subclass does that);
 :func:`register` adds the task ``go2_stairs_user``. Train it with::

@@ -29,7 +29,7 @@ class Go2TraverseCfg(Go2FlatCfg):
         # [m] An episode ends, as a failure, if the base gets farther than this sideways from where it started before
         # it passes the obstacle's goal line: each world holds one obstacle on open ground, and without a lane the
         # teacher learned to walk around the highland, the tunnel and the crack. Narrower than each of them (less a
-        # robot's half width), wide enough to sidestep a barrier. docs/lane.md
+        # robot's half width), wide enough to sidestep a barrier. docs/experiments/2026-12-13_lane_rule.md
         lane_half_width = 0.75
         # [s] > 0: an episode also ends, as a failure, when the robot, commanded to walk, has not got stall_progress
         # further along x for this long before the goal line: a stop in front of an obstacle. 0 = off.
@@ -58,7 +58,7 @@ class Go2TraverseCfg(Go2FlatCfg):
             hip_position = -0.5
             # Table III: -10. A count of links, not the paper's forces, so its weight is ours to set: at -10 (-0.2 per
             # link and step, 7x the best goal-velocity step) the teacher from scratch stopped in front of obstacles and
-            # walked out of the lane; -2 trained the shipped teacher (docs/teacher_collision_weight.md).
+            # walked out of the lane; -2 trained the shipped teacher (docs/experiments/2026-12-13_collision_weight.md).
             collision_links = -2.0
             lin_vel_z = -0.5
             ang_vel_xy = -0.01
@@ -69,14 +69,14 @@ class Go2TraverseCfg(Go2FlatCfg):
             dof_error = -0.04
             feet_stumble = -1.0
             dof_pos_limits = -10.0
-            feet_air_time = 1.0  # not in Table III: lifts the feet (a small gain in an A/B: teacher_from_scratch.md)
+            feet_air_time = 1.0  # not in Table III: lifts the feet (docs/experiments/2026-12-13_collision_weight.md)
             # Not in Table III: -500 x the policy dt (0.02 s) = -10 per fall. Without it a fall is free, and the
             # teacher on the paper's terms learned to put its chin on the floor as soon as it sensed a highland or a
             # crack (0 % even at their easiest); -1 per fall stopped that at the highland, the crack needed -10
-            # (docs/fall_penalty.md). 0.0 gives the paper's reward.
+            # (docs/experiments/2026-12-13_fall_penalty.md). 0.0 gives the paper's reward.
             termination = -500.0
             # Not in Table III: a one-off bonus on crossing the goal line (500 x 0.02 s = +10, the fall penalty's
-            # mirror). 0 = off (docs/highland.md).
+            # mirror). 0 = off (docs/experiments/2026-12-14_highland.md).
             goal_reached = 0.0
 
     class observations(Go2FlatCfg.observations):
@@ -115,7 +115,7 @@ class Go2TraverseCfgPPO(Go2FlatCfgPPO):
         num_learning_epochs = 5
         num_mini_batches = 4
         # Table V: 0.01. With it the action std of every teacher whose episodes mostly fail grew to ~2 (0.5 rad of noise
-        # on each joint target); 0.001 let it fall to 0.4 (docs/teacher_from_scratch.md, teacher_collision_weight.md).
+        # on each joint target); 0.001 let it fall to 0.4 (docs/experiments/2026-12-13_collision_weight.md).
         entropy_coef = 0.001
         value_loss_coef = 1.0
         clip_param = 0.2
