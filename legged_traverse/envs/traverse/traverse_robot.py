@@ -8,7 +8,7 @@ from legged_traverse.envs import collision
 from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.sim.scene import Scene, build_scene
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
-from legged_traverse.utils.math import yaw_from_quat
+from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat
 
 # Slot geometry per world: position and size, and the bounding data the broadphase reads.
 SLOT_FIELDS = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
@@ -198,3 +198,55 @@ class LeggedTraverse(LeggedRobot):
         if bool(moving.any()):
             travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
             self.extras["log"]["travel_ratio"] = travelled[moving].sum() / commanded[moving].sum()
+
+    # ------------------------------------------------------------------ inspection
+    def place_robot(self, env_ids, pos, yaw=0.0, dof_pos=None) -> None:
+        """Put the robots of ``env_ids`` at a pose, at rest, and recompute what they sense there.
+
+        For checking an obstacle's collision domain h_t and collision labels c_t at a chosen pose. The base goes to
+        ``pos`` (course frame: x along the obstacle, the robot spawns at x = 0), turned ``yaw`` about z; the joints
+        go to ``dof_pos`` (default: the default pose); every velocity is zero. Contacts and sensors are then
+        recomputed without advancing time, and with them ``base_pos``, ``link_obstacle_force``,
+        ``collision_labels`` and ``collision_domain``. The episode's bookkeeping (``start_pos`` for the lane,
+        commands, curriculum) is left alone, and the next :meth:`step` starts the history of these envs afresh.
+
+        Args:
+            env_ids: Envs to place. Shape: (k,) (a list or tensor of indices).
+            pos: Base position [m]. Shape: (3,) or (k, 3).
+            yaw: Heading [rad] about z, 0 facing +x. A float or shape (k,).
+            dof_pos: Joint positions [rad] in ``dof_names`` order. Shape: (num_actions,) or (k, num_actions).
+
+        Raises:
+            ValueError: for a shape that does not fit, or an env index out of range.
+        """
+        ids = torch.as_tensor(env_ids, dtype=torch.long, device=self.device).flatten()
+        k = len(ids)
+        if k == 0 or int(ids.min()) < 0 or int(ids.max()) >= self.num_envs:
+            raise ValueError(f"place_robot: env_ids must be indices in [0, {self.num_envs}), got {ids.tolist()}")
+
+        def per_env(name, value, shape):  # one env's value broadcast to all k, or one per env
+            t = torch.as_tensor(value, dtype=torch.float, device=self.device)
+            try:
+                return t.expand(shape).clone()
+            except RuntimeError:
+                raise ValueError(
+                    f"place_robot: {name} must have shape {shape[1:]} or {shape}, got {tuple(t.shape)}"
+                ) from None
+
+        pos = per_env("pos", pos, (k, 3))
+        yaw = per_env("yaw", yaw, (k,))
+        joints = per_env("dof_pos", self.default_dof_pos if dof_pos is None else dof_pos, (k, self.num_actions))
+        up = torch.tensor([0.0, 0.0, 1.0], device=self.device).expand(k, 3)
+        self.sim.qpos[ids, 0:3] = pos
+        self.sim.qpos[ids, 3:7] = quat_from_angle_axis(yaw, up)
+        self.sim.qpos[ids.unsqueeze(1), self.qpos_idx.unsqueeze(0)] = joints
+        self.sim.qvel[ids] = 0.0
+        self.sim.ctrl[ids] = joints
+        self.sim.clear_warmstart(ids)
+        self.sim.forward()
+        self._read_physics_state()
+        self.collision_domain = collision.occupancy(
+            self.base_pos, yaw_from_quat(self.base_quat), self.domain_offsets, self.course.centers, self.course.halves
+        )
+        self.feet_pos_fresh[ids] = True
+        self.history_fresh[ids] = True
