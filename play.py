@@ -1,6 +1,8 @@
-"""legged_gym-style entry point: ``python play.py --task=go2_flat --load_run RUN``."""
+"""legged_gym-style entry point: ``python play.py --task=go2_flat --load_run RUN``.
 
-from legged_traverse.scripts.play import main
+Runs ``legged_traverse.scripts.play``."""
+
+import runpy
 
 if __name__ == "__main__":
-    main()
+    runpy.run_module("legged_traverse.scripts.play", run_name="__main__")

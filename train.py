@@ -1,6 +1,8 @@
-"""legged_gym-style entry point: ``python train.py --task=go2_flat``."""
+"""legged_gym-style entry point: ``python train.py --task=go2_flat``.
 
-from legged_traverse.scripts.train import main
+Runs ``legged_traverse.scripts.train``."""
+
+import runpy
 
 if __name__ == "__main__":
-    main()
+    runpy.run_module("legged_traverse.scripts.train", run_name="__main__")

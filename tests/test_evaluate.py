@@ -1,12 +1,15 @@
-"""The success criterion of the evaluation: standing robots pass nothing; a robot put past the goal line passes."""
+"""The success criterion of the evaluation: standing robots pass nothing; a robot put past the goal line passes; bad
+input is one error line."""
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 import legged_traverse.envs  # noqa: F401
+from legged_traverse.eval.success import success_rates
 from legged_traverse.registry import task_registry
-from legged_traverse.scripts.evaluate import success_rates
+from legged_traverse.scripts import evaluate
 
 
 def make_env(n: int = 8):
@@ -98,3 +101,21 @@ def test_a_robot_that_went_around_the_obstacle_does_not_pass():
     one = round(1.0 / out["highland"]["envs"], 4)
     assert out["highland"]["success_rate"] == 0.0
     assert out["highland"]["left_lane"] == one and out["highland"]["fall_rate"] == one
+
+
+@pytest.mark.parametrize(
+    "args, text",
+    [
+        (["--episode_s", "0"], "--episode_s must be positive"),
+        (["--episode_s", "-2"], "--episode_s must be positive"),
+        (["--episode_s", "0.01"], "shorter than two policy steps"),
+        (["--num_envs", "0"], "--num_envs must be at least 1"),
+        (["--speed", "-0.5"], "--speed must be positive"),
+    ],
+)
+def test_bad_input_is_one_line(capsys, args, text):
+    with pytest.raises(SystemExit) as e:  # a run that got past the check would fail on the missing run instead
+        evaluate.main([*args, "--device", "cpu", "--load_run", "nope"])
+    assert e.value.code == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "\n" not in err and text in err, err

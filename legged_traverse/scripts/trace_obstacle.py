@@ -17,8 +17,9 @@ import json
 import torch
 
 import legged_traverse.envs  # noqa: F401
-from legged_traverse.scripts.evaluate import FirstEpisodes, evaluation_cfgs, load_env_and_policy
-from legged_traverse.scripts.play import policy_steps
+from legged_traverse.eval.episodes import FirstEpisodes
+from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.utils.cli import base_parser, one_line_errors
 

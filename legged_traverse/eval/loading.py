@@ -1,0 +1,97 @@
+"""Evaluation configs, and making an env with a trained policy loaded into it."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+
+import legged_traverse
+from legged_traverse.registry import task_registry
+from legged_traverse.utils.cli import apply_overrides, default_device, seed_everything
+from legged_traverse.utils.runner_factory import make_runner
+from legged_traverse.utils.runs import resolve_checkpoint
+
+
+def configure_for_play(env_cfg) -> None:
+    """Evaluation settings: no sensor noise, no pushes, nominal physics."""
+    env_cfg.noise.add_noise = False
+    env_cfg.domain_rand.push_robots = False
+
+
+def evaluation_cfgs(args, configure=None):
+    """The task's configs for one deterministic episode per env at ``args.speed`` for ``args.episode_s``.
+
+    ``configure(env_cfg)``, when given, edits the obstacle settings after the evaluation defaults and before the
+    env is made (e.g. one obstacle type at one value).
+
+    Raises:
+        ValueError: a task without obstacles, a speed that is not positive, or an episode shorter than two policy
+            steps.
+    """
+    env_cfg, train_cfg = task_registry.make_cfgs(args.task)
+    apply_overrides(env_cfg, train_cfg, args)
+    configure_for_play(env_cfg)
+    if not hasattr(env_cfg, "obstacles"):
+        raise ValueError(f"task {args.task!r} has no obstacles to evaluate")
+    if args.speed <= 0.0:
+        raise ValueError(f"--speed must be positive, got {args.speed}")
+    check_episode_s(args.episode_s, env_cfg.sim.dt * env_cfg.control.decimation)
+    env_cfg.obstacles.curriculum = False
+    env_cfg.obstacles.stall_timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as in every run before
+    env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
+    env_cfg.commands.ranges.lin_vel_x = [args.speed, args.speed]
+    env_cfg.commands.resampling_time = args.episode_s + 1.0
+    env_cfg.env.episode_length_s = args.episode_s
+    if configure is not None:
+        configure(env_cfg)
+    return env_cfg, train_cfg
+
+
+def check_episode_s(episode_s: float, policy_dt: float) -> None:
+    """Raise ValueError unless an episode of ``episode_s`` seconds holds at least one evaluated step."""
+    if not episode_s > 0.0:
+        raise ValueError(f"--episode_s must be positive, got {episode_s}")
+    if episode_steps(episode_s, policy_dt) < 1:
+        raise ValueError(f"--episode_s {episode_s} is shorter than two policy steps ({2 * policy_dt:g} s)")
+
+
+def episode_steps(episode_s: float, policy_dt: float) -> int:
+    """Steps to roll out so that no env reaches its time-out: the last state read is still its first episode's."""
+    return int(episode_s / policy_dt) - 1
+
+
+def checkpoint_path(args, train_cfg) -> str:
+    """The checkpoint that ``--load_run`` / ``--checkpoint`` name (default: the latest run's latest)."""
+    r = train_cfg.runner
+    return resolve_checkpoint(
+        logs_root(args),
+        r.experiment_name,
+        r.load_run if r.load_run is not None else -1,
+        r.checkpoint if r.checkpoint is not None else -1,
+    )
+
+
+def logs_root(args) -> str:
+    """``--logs_root``, else the repository's ``logs/``."""
+    return args.logs_root or legged_traverse.LOGS_DIR
+
+
+def load_env_and_runner(args, env_cfg, train_cfg):
+    """Seed, make the env and a runner, and load the checkpoint; returns (env, runner, checkpoint path, device)."""
+    device = default_device(args.device)
+    seed_everything(train_cfg.seed)
+    path = checkpoint_path(args, train_cfg)
+    env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
+    runner = make_runner(env, train_cfg, log_dir=None, device=device)
+    runner.load(path, map_location=device)
+    return env, runner, path, device
+
+
+def load_env_and_policy(args, env_cfg, train_cfg):
+    """Make the env and load ``--load_run``'s checkpoint; returns (env, policy, checkpoint path, episode steps).
+
+    Whatever rsl-rl prints while loading goes to stderr, so stdout keeps only the caller's JSON."""
+    with contextlib.redirect_stdout(sys.stderr):
+        env, runner, path, device = load_env_and_runner(args, env_cfg, train_cfg)
+        policy = runner.get_inference_policy(device=device)
+    return env, policy, path, episode_steps(args.episode_s, env.policy_dt)
