@@ -6,6 +6,7 @@ Each subprocess costs ~5-10 s on CPU once Warp's kernels are cached.
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
@@ -20,6 +21,7 @@ import torch
 
 import legged_traverse.envs  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
+from legged_traverse.utils.cli import USER_ERROR_CLASSES, one_line_errors
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import checkpoints, list_runs
 from rsl_ext.runners.on_policy_runner import CheckpointError
@@ -304,3 +306,38 @@ def test_time_limit_saves_and_stops_after_the_iteration_it_passes(tmp_path):
     runner = make_runner(env, cfg, log_dir=str(tmp_path / "plain"), device="cpu")
     runner.learn(num_learning_iterations=2)
     assert checkpoints(str(tmp_path / "plain"))[-1] == 1
+
+
+# ============================================================================ the one-line guard and its error types
+def test_cli_imports_neither_the_simulator_nor_rsl_ext():
+    code = (
+        "import sys, legged_traverse.utils.cli; "
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rsl_ext' or m.startswith('legged_traverse.sim')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
+
+
+@pytest.mark.parametrize("name", USER_ERROR_CLASSES)
+def test_named_user_errors_print_one_line(capsys, name):
+    module, _, cls_name = name.partition(":")
+    cls = getattr(importlib.import_module(module), cls_name)  # the name still resolves to an error class
+    assert issubclass(cls, Exception)
+
+    @one_line_errors
+    def fails():
+        raise cls("what went wrong")
+
+    with pytest.raises(SystemExit) as e:
+        fails()
+    assert e.value.code == 1
+    assert capsys.readouterr().err == "error: what went wrong\n"
+
+
+def test_other_errors_keep_their_traceback():
+    @one_line_errors
+    def fails():
+        raise RuntimeError("a bug")
+
+    with pytest.raises(RuntimeError, match="a bug"):
+        fails()

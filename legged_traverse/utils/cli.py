@@ -14,13 +14,24 @@ import torch
 
 from legged_traverse.utils.config import set_dotted
 
+# Error classes of other packages that are the user's to fix, as "module:Class". They are looked up in sys.modules
+# when an error is caught, so this module imports neither package (an error of a module never imported cannot have
+# been raised); tests/test_cli.py checks that every name still resolves.
+USER_ERROR_CLASSES = (
+    "rsl_ext.runners.on_policy_runner:CheckpointError",
+    "legged_traverse.sim.warp_sim:SimOverflowError",
+)
+BUILTIN_USER_ERRORS = (KeyError, ValueError, FileNotFoundError)
 
-def _user_errors() -> tuple[type[BaseException], ...]:
+
+def user_error_types() -> tuple[type[BaseException], ...]:
     """Errors that are the user's to fix: printed as one line, exit status 1, no traceback."""
-    from legged_traverse.sim.warp_sim import SimOverflowError
-    from rsl_ext.runners.on_policy_runner import CheckpointError
-
-    return (KeyError, ValueError, FileNotFoundError, CheckpointError, SimOverflowError)
+    found = []
+    for name in USER_ERROR_CLASSES:
+        module, _, cls = name.partition(":")
+        if module in sys.modules:
+            found.append(getattr(sys.modules[module], cls))
+    return BUILTIN_USER_ERRORS + tuple(found)
 
 
 def base_parser(description: str) -> argparse.ArgumentParser:
@@ -125,7 +136,7 @@ def one_line_errors(main):
             return main(*a, **kw)
         try:
             return main(*a, **kw)
-        except _user_errors() as e:
+        except user_error_types() as e:  # evaluated when an error is caught
             msg = str(e.args[0]) if isinstance(e, KeyError) and e.args else str(e)
             print(f"error: {msg}", file=sys.stderr)
             sys.exit(1)
