@@ -111,6 +111,12 @@ def test_a_robot_that_went_around_the_obstacle_does_not_pass():
         (["--episode_s", "0.01"], "shorter than two policy steps"),
         (["--num_envs", "0"], "--num_envs must be at least 1"),
         (["--speed", "-0.5"], "--speed must be positive"),
+        (["--speeds", "0.2"], "--speeds needs --speed_sweep"),
+        (["--speed_sweep", "--episode_s", "0"], "--episode_s must be positive"),
+        (["--speed_sweep", "--speeds", "0.2,fast"], "comma-separated numbers"),
+        (["--speed_sweep", "--speeds", "0.2,-0.4"], "non-negative"),
+        (["--speed_sweep", "--num_envs", "2", "--speeds", "0.2,0.4,0.6"], "fewer than the 3 speeds"),
+        (["--speed_sweep", "--episode_s", "2", "--settle_s", "2"], "--settle_s must be in"),
     ],
 )
 def test_bad_input_is_one_line(capsys, args, text):

@@ -8,6 +8,11 @@ paper's "average displacement"), how many envs ended before the time-out (``fall
 of those how many by a termination contact (e.g. the base on the floor) and how many by leaving the lane (going around
 the obstacle, ``obstacles.lane_half_width``), and the success rate per level (``by_level``: the obstacle's value, e.g.
 the step height, with the rate and env count at it). Prints JSON (one line on stdout; the rest goes to stderr).
+
+``--speed_sweep``: on open ground instead (the obstacle out of reach, no lane rule), every command of ``--speeds``
+(default 0.2,0.4,0.6,0.8,1.0 m/s; the envs split over them, each held at its command, heading 0) against the mean
+forward speed achieved after ``--settle_s`` by the envs that did not fall, its std, the error and the fall rate, and
+the largest absolute error (``legged_traverse.eval.speed``).
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import json
 
 import legged_traverse.envs  # noqa: F401
 from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.speed import DEFAULT_SPEEDS, parse_speeds, speed_sweep, sweep_cfgs
 from legged_traverse.eval.success import success_rates
 from legged_traverse.utils.cli import base_parser, one_line_errors
 
@@ -37,14 +43,37 @@ def evaluate(args) -> dict:
     return result
 
 
+def sweep(args) -> dict:
+    """``--speed_sweep``: commanded against achieved forward speed on open ground; prints one JSON line."""
+    speeds = parse_speeds(args.speeds) if args.speeds is not None else list(DEFAULT_SPEEDS)
+    env_cfg, train_cfg = sweep_cfgs(args, speeds)
+    env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
+    result = {
+        "checkpoint": path,
+        "num_envs": env.num_envs,
+        "seed": train_cfg.seed,
+        "episode_s": args.episode_s,
+        "settle_s": args.settle_s,
+        **speed_sweep(env, policy, steps, speeds, settle_steps=round(args.settle_s / env.policy_dt)),
+    }
+    print(json.dumps(result))
+    return result
+
+
 @one_line_errors
 def main(argv: list[str] | None = None) -> dict:
-    p = base_parser("Success rate per obstacle type.")
+    p = base_parser("Success rate per obstacle type, or with --speed_sweep commanded vs achieved speed.")
     p.add_argument("--ranges", choices=("train", "test"), default="train")
     p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
     p.add_argument("--episode_s", type=float, default=10.0)
+    p.add_argument("--speed_sweep", action="store_true", help="commanded vs achieved forward speed on open ground")
+    p.add_argument("--speeds", default=None, help="with --speed_sweep: commands [m/s], e.g. 0.2,0.5")
+    p.add_argument("--settle_s", type=float, default=2.0, help="with --speed_sweep: seconds before measuring")
     p.set_defaults(task="go2_traverse", num_envs=256)
-    return evaluate(p.parse_args(argv))
+    args = p.parse_args(argv)
+    if not args.speed_sweep and args.speeds is not None:
+        raise ValueError("--speeds needs --speed_sweep")
+    return sweep(args) if args.speed_sweep else evaluate(args)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,64 @@
+"""The open-ground speed sweep: commands held per env, measured separately, the shipped teacher faster at 1.0 m/s."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import torch
+
+import legged_traverse.envs  # noqa: F401
+from legged_traverse.eval.loading import episode_steps
+from legged_traverse.eval.speed import FAR_AHEAD_X, speed_sweep, sweep_cfgs
+from legged_traverse.registry import task_registry
+from legged_traverse.scripts import evaluate
+from legged_traverse.utils.cli import base_parser
+
+REPO = Path(__file__).resolve().parents[1]
+TEACHER = REPO / "resources" / "policies" / "go2_traverse_teacher"
+
+
+def sweep_env(speeds: list[float], num_envs: int, episode_s: float, settle_s: float):
+    args = base_parser("test").parse_args(["--task", "go2_traverse", "--num_envs", str(num_envs), "--device", "cpu"])
+    args.speed, args.episode_s, args.settle_s = 0.8, episode_s, settle_s
+    env_cfg, _ = sweep_cfgs(args, speeds)
+    env = task_registry.make_env("go2_traverse", env_cfg, device="cpu", verbose=False)
+    return env, episode_steps(episode_s, env.policy_dt)
+
+
+def test_each_command_is_held_and_measured_on_its_own():
+    speeds = [0.2, 1.0]
+    env, steps = sweep_env(speeds, num_envs=4, episode_s=2.0, settle_s=1.0)
+    assert bool((env.course.goal_x > FAR_AHEAD_X).all())  # the obstacle is out of reach
+
+    def carried_forward(obs):
+        """Legs at rest; every base is moved on at its commanded speed, and env 0 sideways well out of the lane."""
+        env.sim.qpos[:, 0] += env.commands[:, 0] * env.policy_dt
+        env.sim.qpos[0, 1] += 0.05
+        return torch.zeros(env.num_envs, env.num_actions)
+
+    out = speed_sweep(env, carried_forward, steps, speeds, settle_steps=round(1.0 / env.policy_dt))
+    assert torch.allclose(env.commands[:, 0], torch.tensor([0.2, 1.0, 0.2, 1.0]))  # never resampled
+    rows = out["sweep"]
+    assert [r["commanded"] for r in rows] == speeds and [r["envs"] for r in rows] == [2, 2]
+    assert all(r["fall_rate"] == 0.0 for r in rows)  # walking off sideways on open ground is no fall
+    for r in rows:
+        assert abs(r["achieved"] - r["commanded"]) < 0.05, rows
+        assert abs(r["error"] - (r["achieved"] - r["commanded"])) < 1e-3
+        assert r["achieved_std"] < 0.05
+    assert out["max_abs_error"] == max(abs(r["error"]) for r in rows)
+
+
+def test_the_shipped_teacher_walks_faster_when_told_to(capsys):
+    argv = ["--speed_sweep", "--speeds", "0.2,1.0", "--num_envs", "4", "--episode_s", "3", "--settle_s", "1"]
+    evaluate.main([*argv, "--device", "cpu", "--load_run", str(TEACHER)])
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1, lines
+    out = json.loads(lines[0])
+    assert out["checkpoint"].endswith("model_6176.pt") and out["num_envs"] == 4 and out["episode_s"] == 3.0
+    slow, fast = out["sweep"]
+    assert (slow["commanded"], fast["commanded"]) == (0.2, 1.0)
+    assert set(slow) == {"commanded", "achieved", "achieved_std", "error", "fall_rate", "envs"}
+    assert fast["fall_rate"] == slow["fall_rate"] == 0.0
+    assert fast["achieved"] > slow["achieved"] + 0.5, out["sweep"]
+    assert out["max_abs_error"] == max(abs(slow["error"]), abs(fast["error"]))
