@@ -10,6 +10,7 @@ from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, default_device, seed_everything
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
+from legged_traverse.utils.trained_physics import apply_trained_control
 
 
 def configure_for_play(env_cfg) -> None:
@@ -77,10 +78,13 @@ def logs_root(args) -> str:
 
 
 def load_env_and_runner(args, env_cfg, train_cfg):
-    """Seed, make the env and a runner, and load the checkpoint; returns (env, runner, checkpoint path, device)."""
+    """Seed, make the env (with the joint law the checkpoint was trained with) and a runner, and load the checkpoint;
+    returns (env, runner, checkpoint path, device)."""
     device = default_device(args.device)
     seed_everything(train_cfg.seed)
     path = checkpoint_path(args, train_cfg)
+    for line in apply_trained_control(env_cfg, path, getattr(args, "set", None)):
+        print(line, file=sys.stderr)
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
     runner = make_runner(env, train_cfg, log_dir=None, device=device)
     runner.load(path, map_location=device)

@@ -19,6 +19,7 @@ from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runner_factory import make_runner, runner_class
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
+from legged_traverse.utils.trained_physics import apply_trained_control
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
 
 
@@ -47,6 +48,9 @@ def train(args):
             r.experiment_name.removesuffix("_student"),
         )
         load_checkpoint_file(teacher_path)
+    # a resumed run goes on with the joint law it was trained with, a student with its teacher's
+    for line in apply_trained_control(env_cfg, resume_path or teacher_path or "", getattr(args, "set", None)):
+        print(line)
 
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=ranks.is_main)
     log_dir = None
