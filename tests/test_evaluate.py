@@ -76,10 +76,10 @@ def test_travel_ratio_counts_only_episodes_commanded_to_move():
     env._log_episodes(ids)
     assert abs(float(env.extras["log"]["travel_ratio"]) - 0.5) < 1e-5
 
-    env.commanded_distance[:] = 0.0  # nobody was told to move: no ratio at all, rather than drift / 0
+    env.commanded_distance[:] = 0.0  # nobody was told to move: no new ratio (not drift / 0), the last one is kept
     env.extras = {"log": {}}
     env._log_episodes(ids)
-    assert "travel_ratio" not in env.extras["log"]
+    assert abs(float(env.extras["log"]["travel_ratio"]) - 0.5) < 1e-5
 
 
 def test_a_robot_that_went_around_the_obstacle_does_not_pass():

@@ -27,7 +27,7 @@ def sample_commands(ranges, n: int, small_threshold: float, device) -> torch.Ten
         dim=1,
     )
     small = torch.norm(cmd[:, :2], dim=1) < small_threshold
-    cmd[small, :2] = 0.0
+    cmd[:, :2] = torch.where(small.unsqueeze(1), 0.0, cmd[:, :2])  # not cmd[small] = 0: a mask index syncs the host
     return cmd
 
 

@@ -22,6 +22,7 @@ from legged_traverse.envs.rewards import format_reward_table, resolve_reward_ter
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
 from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.host_syncs import env_mask
 from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
@@ -219,21 +220,36 @@ class LeggedRobot(VecEnv):
         self._check_termination()
         self._compute_reward()
 
-        env_ids = self.reset_buf.nonzero(as_tuple=False).flatten()
         self.extras = {"time_outs": self.time_out_buf.clone(), "log": self._step_log()}
-        if len(env_ids) > 0:
-            self.reset_idx(env_ids)
-            self._read_physics_state()
+        self.reset_idx(self.reset_buf)  # a mask: no host sync, whether or not any env finished
+        self._read_physics_state()
         self.last_actions.copy_(self.actions)
         self.last_dof_vel.copy_(self.dof_vel)
         self.last_torques.copy_(self.torques)
         self.obs = self._compute_observations()
         return self.obs, self.rew_buf, self.reset_buf, self.extras
 
+    def check_health(self) -> None:
+        """Read the physics health flags on the host: raise :class:`~legged_traverse.sim.warp_sim.SimOverflowError`
+        on a contact/constraint buffer overflow since the last check, and add the worlds where EPA dropped a contact
+        to ``epa_dropped_total``.
+
+        This is a host sync: call it once per learning iteration (the runner's log step). Once it has been called
+        from outside, :meth:`step` no longer checks by itself every ``sim.overflow_check_interval`` steps, so the
+        steps stay free of host syncs."""
+        self._health_checked_by_caller = True
+        self._read_health()
+
+    _health_checked_by_caller = False  # until a caller takes over, step checks every sim.overflow_check_interval
+
+    def _read_health(self) -> None:
+        self.epa_dropped_total += self.sim.check_overflow()
+
     # ================================================================== step parts
     def _guard_physics(self) -> None:
         """Worlds whose state went non-finite are put back to a finite state at once and counted; they are reset as
-        terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the run."""
+        terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the run: read in
+        :meth:`check_health`, or here every ``sim.overflow_check_interval`` steps while no caller does."""
         bad = self.sim.nonfinite_worlds()
         self.nonfinite_buf = bad
         self.nonfinite_total += bad.sum()
@@ -242,8 +258,9 @@ class LeggedRobot(VecEnv):
         self.sim.qvel.masked_fill_(col, 0.0)
         for name in ("sensordata", "actuator_force", "qacc", "qacc_warmstart"):
             self.sim.data_view(name).masked_fill_(col, 0.0)
-        if self.common_step_counter % int(self.cfg.sim.overflow_check_interval) == 0:
-            self.epa_dropped_total += self.sim.check_overflow()
+        interval = int(self.cfg.sim.overflow_check_interval)
+        if not self._health_checked_by_caller and interval > 0 and self.common_step_counter % interval == 0:
+            self._read_health()
 
     def _read_physics_state(self) -> None:
         """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors)."""
@@ -337,42 +354,72 @@ class LeggedRobot(VecEnv):
         return self.history.flatten(1)
 
     # ================================================================== resets
-    def reset_idx(self, env_ids: torch.Tensor) -> None:
-        """Reset physics, domain randomisation draws, commands and every per-env buffer of ``env_ids``."""
-        if len(env_ids) == 0:
-            return
-        self._log_episodes(env_ids)
-        self._reset_physics(env_ids)
-        self._redraw_physics(env_ids)
-        k = len(env_ids)
-        self.commands[env_ids] = cmd_fns.sample_commands(
-            self.cfg.commands.ranges, k, self.cfg.commands.small_command_threshold, self.device
-        )
-        for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
-            buf[env_ids] = 0.0
-        self.last_feet_contact[env_ids] = False
-        self.feet_pos_fresh[env_ids] = True
-        self.history_fresh[env_ids] = True
-        self.episode_length_buf[env_ids] = 0
-        for s in self.episode_sums.values():
-            s[env_ids] = 0.0
+    def reset_idx(self, envs: torch.Tensor) -> None:
+        """Reset physics, domain randomisation draws, commands and every per-env buffer of ``envs``.
 
-    def _reset_physics(self, env_ids: torch.Tensor) -> None:
-        k, init = len(env_ids), self.cfg.init_state
-        qpos = torch.zeros(k, self.sim.qpos.shape[1], device=self.device)
+        Args:
+            envs: A boolean mask over all envs (what :meth:`step` passes: no host sync), or env ids. Every random
+                draw is made for all envs and kept for the selected ones only, so a mask needs no count on the host.
+        """
+        if envs.dtype != torch.bool and len(envs) == 0:
+            return
+        mask = env_mask(envs, self.num_envs)
+        col = mask.unsqueeze(1)
+        self._log_episodes(mask)
+        self._reset_physics(mask)
+        self._redraw_selected(mask)
+        fresh = cmd_fns.sample_commands(
+            self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
+        )
+        self.commands = torch.where(col, fresh, self.commands)
+        for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
+            buf.masked_fill_(col, 0.0)
+        self.last_feet_contact.masked_fill_(col, False)
+        self.feet_pos_fresh |= mask
+        self.history_fresh |= mask
+        self.episode_length_buf.masked_fill_(mask, 0)
+        for s in self.episode_sums.values():
+            s.masked_fill_(mask, 0.0)
+
+    def _reset_physics(self, mask: torch.Tensor) -> None:
+        """Start pose, velocity, controls and sensor/solver state of the worlds in ``mask`` (drawn for all)."""
+        n, init = self.num_envs, self.cfg.init_state
+        qpos = torch.zeros(n, self.sim.qpos.shape[1], device=self.device)
         qpos[:, :7] = self.init_qpos_root
         lo, hi = init.dof_pos_reset_scale
         qpos[:, self.qpos_idx] = self.default_dof_pos * (
-            lo + (hi - lo) * torch.rand(k, self.num_actions, device=self.device)
+            lo + (hi - lo) * torch.rand(n, self.num_actions, device=self.device)
         )
-        qvel = torch.zeros(k, self.sim.qvel.shape[1], device=self.device)
-        qvel[:, 0:6] = (2.0 * torch.rand(k, 6, device=self.device) - 1.0) * init.base_vel_reset
-        self.sim.qpos[env_ids] = qpos
-        self.sim.qvel[env_ids] = qvel
-        self.sim.ctrl[env_ids] = self.default_dof_pos
-        self.sim.data_view("sensordata")[env_ids] = 0.0
-        self.sim.data_view("actuator_force")[env_ids] = 0.0
-        self.sim.clear_warmstart(env_ids)
+        qvel = torch.zeros(n, self.sim.qvel.shape[1], device=self.device)
+        qvel[:, 0:6] = (2.0 * torch.rand(n, 6, device=self.device) - 1.0) * init.base_vel_reset
+        col = mask.unsqueeze(1)
+        self.sim.qpos.copy_(torch.where(col, qpos, self.sim.qpos))
+        self.sim.qvel.copy_(torch.where(col, qvel, self.sim.qvel))
+        self.sim.ctrl.copy_(torch.where(col, self.default_dof_pos, self.sim.ctrl))
+        self.sim.data_view("sensordata").masked_fill_(col, 0.0)
+        self.sim.data_view("actuator_force").masked_fill_(col, 0.0)
+        self.sim.clear_warmstart(mask)
+
+    def _redraw_selected(self, mask: torch.Tensor) -> None:
+        """:meth:`_redraw_physics` for the worlds in ``mask`` without a host sync: it runs for every env, and what it
+        wrote for the others (the ``dr_*`` draws and the batched model fields) is put back."""
+        before = {k: v.clone() for k, v in self._redraw_state().items()}
+        if getattr(self, "_every_env", None) is None:
+            self._every_env = torch.arange(self.num_envs, device=self.device)
+        self._redraw_physics(self._every_env)
+        for k, new in self._redraw_state().items():
+            keep = mask.view(-1, *([1] * (new.dim() - 1)))
+            new.copy_(torch.where(keep, new, before[k]))
+
+    def _redraw_state(self) -> dict[str, torch.Tensor]:
+        """Everything :meth:`_redraw_physics` may write: per-env ``dr_*`` tensors and every batched model field."""
+        state = {
+            k: v
+            for k, v in vars(self).items()
+            if k.startswith("dr_") and isinstance(v, torch.Tensor) and v.shape[:1] == (self.num_envs,)
+        }
+        state.update({f"model.{f}": self.sim.model_view(f) for f in self.sim.options.batched_fields})
+        return state
 
     def _redraw_physics(self, env_ids: torch.Tensor) -> None:
         """New friction, base mass, CoM and motor strength for ``env_ids``, written into the batched model."""
@@ -390,16 +437,36 @@ class LeggedRobot(VecEnv):
         sim.model_view("actuator_biasprm")[env_ids, :, 1] = -kp * s
         sim.model_view("actuator_biasprm")[env_ids, :, 2] = -kd * s
 
-    def _log_episodes(self, env_ids: torch.Tensor) -> None:
+    def _log_episodes(self, envs: torch.Tensor) -> None:
         """Episode statistics of finished envs, put in ``extras["log"]`` beside the per-step metrics: rsl-rl's logger
         reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps both. Names without a
-        slash are logged under ``Episode/``."""
-        ep = {f"rew_{k}": v[env_ids].mean() / self.max_episode_length_s for k, v in self.episode_sums.items()}
-        ep["fell_by_contact"] = self.contact_fall_buf[env_ids].float().mean()  # share of the finished episodes
-        ep["fell_by_tilt"] = self.tilt_fall_buf[env_ids].float().mean()
-        ep["nonfinite_resets_total"] = self.nonfinite_total.float()
-        ep["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
-        self.extras.setdefault("log", {}).update(ep)
+        slash are logged under ``Episode/``.
+
+        ``envs`` (mask or ids) are the finished envs. The keys are there on every step, so that no host sync decides
+        them: a step on which no episode finished repeats the values of the last one that did (0 before any)."""
+        mask = env_mask(envs, self.num_envs)
+        ep = {
+            f"rew_{k}": self._finished_mean(v, mask) / self.max_episode_length_s for k, v in self.episode_sums.items()
+        }
+        ep["fell_by_contact"] = self._finished_mean(self.contact_fall_buf, mask)  # share of the finished episodes
+        ep["fell_by_tilt"] = self._finished_mean(self.tilt_fall_buf, mask)
+        self._log_held(ep, mask.any())
+        self.extras["log"]["nonfinite_resets_total"] = self.nonfinite_total.float()
+        self.extras["log"]["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
+
+    @staticmethod
+    def _finished_mean(values: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """Mean of per-env ``values`` over the envs in ``mask`` (0 for an empty mask), without a host sync."""
+        w = mask.float()
+        return (values.float() * w).sum() / w.sum().clamp(min=1.0)
+
+    def _log_held(self, stats: dict[str, torch.Tensor], fresh: torch.Tensor) -> None:
+        """Put ``stats`` in ``extras["log"]`` where ``fresh`` (0-d bool), else the last fresh values (0 before any)."""
+        held = self.__dict__.setdefault("_held_episode_log", {})
+        log = self.extras.setdefault("log", {})
+        for k, v in stats.items():
+            held[k] = torch.where(fresh, v, held.get(k, torch.zeros_like(v)))
+            log[k] = held[k]
 
     # ================================================================== curriculum in checkpoints
     def curriculum_state(self) -> dict:

@@ -192,10 +192,18 @@ class WarpSim:
             else:
                 mjw.forward(self.model, self.data)
 
-    def clear_warmstart(self, env_ids: torch.Tensor) -> None:
-        """Forget solver warm-start and accelerations of reset worlds: a teleport must not start from stale forces."""
-        self.data_view("qacc_warmstart")[env_ids] = 0.0
-        self.data_view("qacc")[env_ids] = 0.0
+    def clear_warmstart(self, worlds: torch.Tensor) -> None:
+        """Forget solver warm-start and accelerations of reset worlds: a teleport must not start from stale forces.
+
+        Args:
+            worlds: A boolean mask over all worlds (no host sync), or world ids.
+        """
+        for name in ("qacc_warmstart", "qacc"):
+            view = self.data_view(name)
+            if worlds.dtype == torch.bool:
+                view.masked_fill_(worlds.unsqueeze(1), 0.0)
+            else:
+                view[worlds] = 0.0
 
     # ------------------------------------------------------------------ health
     def overflow_flags(self) -> torch.Tensor:

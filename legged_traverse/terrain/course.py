@@ -9,6 +9,7 @@ from __future__ import annotations
 import torch
 
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle, level_values
+from legged_traverse.utils.host_syncs import env_mask, per_env
 
 PARKED_CENTER = (0.0, 0.0, -10.0)  # unused slots: below the floor, out of every robot's reach
 PARKED_HALF = (0.01, 0.01, 0.01)
@@ -87,18 +88,20 @@ class ObstacleCourse:
         t, lv = (self.type_idx, self.level) if env_ids is None else (self.type_idx[env_ids], self.level[env_ids])
         return self.values[t, lv]
 
-    def rebuild(self, env_ids: torch.Tensor) -> None:
-        """Recompute the slot geometry of ``env_ids`` (new side draw for one-sided obstacles).
+    def rebuild(self, envs: torch.Tensor) -> None:
+        """Recompute the slot geometry of ``envs`` (a boolean mask over all envs, or env ids), with a new side draw
+        for one-sided obstacles.
 
-        Every type's boxes are computed for all of ``env_ids`` (at that type's own value of each env's level) and
-        selected by type: a few extra flops instead of a host sync per type on every reset."""
-        if len(env_ids) == 0:
+        Every type's boxes are computed for every env (at that type's own value of each env's level) and kept by type
+        and by ``envs``: a few extra flops instead of a host sync per type, and per reset, on every step."""
+        if envs.dtype != torch.bool and len(envs) == 0:
             return
-        n = len(env_ids)
-        self.side[env_ids] = torch.where(torch.rand(n, device=self.device) < 0.5, -1.0, 1.0)
+        n, mask = self.num_envs, env_mask(envs, self.num_envs)
+        drawn = torch.where(torch.rand(n, device=self.device) < 0.5, -1.0, 1.0)
+        self.side.copy_(torch.where(mask, drawn, self.side))
         centers = self._parked_center.expand(n, self.num_slots, 3).clone()
         halves = self._parked_half.expand(n, self.num_slots, 3).clone()
-        types, levels, side = self.type_idx[env_ids], self.level[env_ids], self.side[env_ids]
+        types, levels, side = self.type_idx, self.level, self.side
         for k, obstacle in enumerate(self.obstacles):
             c, h = obstacle.boxes(self.values[k, levels], side, float(self.cfg.start_x))
             if c.shape[1:] != (obstacle.num_boxes, 3) or h.shape != c.shape:
@@ -109,25 +112,29 @@ class ObstacleCourse:
             mine, nb = (types == k).view(n, 1, 1), obstacle.num_boxes
             centers[:, :nb] = torch.where(mine, c, centers[:, :nb])
             halves[:, :nb] = torch.where(mine, h, halves[:, :nb])
-        self.centers[env_ids] = centers
-        self.halves[env_ids] = halves
+        keep = mask.view(n, 1, 1)
+        self.centers.copy_(torch.where(keep, centers, self.centers))
+        self.halves.copy_(torch.where(keep, halves, self.halves))
 
-    def update_levels(self, env_ids: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
-        """The paper's velocity-travel curriculum for finished episodes.
+    def update_levels(self, envs: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
+        """The paper's velocity-travel curriculum for finished episodes: ``envs`` (a boolean mask over all envs, with
+        ``travelled`` and ``commanded`` [m] per env; or env ids, with them per id).
 
         An env that travelled more than ``travel_fraction_up`` of its commanded distance moves one level harder,
         otherwise one level easier; envs commanded to stand keep their level. Past the hardest level an env is
         sent to a random level (legged_gym), so the hardest obstacles never absorb every env.
         """
-        if len(env_ids) == 0 or not self.cfg.curriculum:
+        if (envs.dtype != torch.bool and len(envs) == 0) or not self.cfg.curriculum:
             return
+        mask = env_mask(envs, self.num_envs)
+        travelled, commanded = per_env(envs, travelled, self.num_envs), per_env(envs, commanded, self.num_envs)
         moving = commanded > 1e-3
         up = travelled > float(self.cfg.travel_fraction_up) * commanded
         step = torch.where(up, 1, -1) * moving
-        new = self.level[env_ids] + step
+        new = self.level + step
         overflow = new >= self.num_levels
         new = torch.where(overflow, torch.randint_like(new, 0, self.num_levels), new.clamp(min=0))
-        self.level[env_ids] = new
+        self.level.copy_(torch.where(mask, new, self.level))
 
     def state_dict(self) -> dict:
         """The curriculum's progress (each env's type and level, and the type names), for checkpoints."""
@@ -147,11 +154,15 @@ class ObstacleCourse:
             if len(pool) and len(mine):
                 self.level[mine] = pool[torch.randint(0, len(pool), (len(mine),), device=self.device)]
 
-    def record_episodes(self, env_ids: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
-        """Fold the episodes of ``env_ids`` that ``finished`` (not the start-up reset) into each type's smoothed fall
-        rate (``fell``: ended before the time-out, by a fall or, in ``LeggedTraverse``, by leaving the lane); types with
-        no finished episode keep theirs. No host sync."""
-        onehot = self._type_onehot[:, env_ids] * finished.float()
+    def record_episodes(self, envs: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
+        """Fold the episodes of ``envs`` (a boolean mask over all envs, with ``finished`` and ``fell`` per env; or env
+        ids, with them per id) that ``finished`` (not the start-up reset) into each type's smoothed fall rate
+        (``fell``: ended before the time-out, by a fall or, in ``LeggedTraverse``, by leaving the lane); types with no
+        finished episode keep theirs. No host sync."""
+        mask = env_mask(envs, self.num_envs)
+        finished = per_env(envs, finished, self.num_envs) & mask
+        fell = per_env(envs, fell, self.num_envs)
+        onehot = self._type_onehot * finished.float()
         count = onehot.sum(dim=1)
         rate = (onehot @ fell.float()) / count.clamp(min=1.0)
         self.fall_rate += torch.where(count > 0, FALL_RATE_SMOOTHING * (rate - self.fall_rate), 0.0)

@@ -8,6 +8,7 @@ from legged_traverse.envs import collision
 from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.sim.scene import Scene, build_scene
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
+from legged_traverse.utils.host_syncs import env_mask
 from legged_traverse.utils.math import yaw_from_quat
 
 # Slot geometry per world: position and size, and the bounding data the broadphase reads.
@@ -149,52 +150,61 @@ class LeggedTraverse(LeggedRobot):
         self._write_slot_geometry(every)
 
     # ------------------------------------------------------------------ resets
-    def reset_idx(self, env_ids: torch.Tensor) -> None:
-        if len(env_ids) == 0:
+    def reset_idx(self, envs: torch.Tensor) -> None:
+        """:meth:`LeggedRobot.reset_idx` plus the curriculum and a new obstacle for ``envs`` (mask or ids)."""
+        if envs.dtype != torch.bool and len(envs) == 0:
             return
-        travelled = (self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]).clamp(min=0.0)
-        self.course.update_levels(env_ids, travelled, self._judged_distance(env_ids))
-        stepped = self.episode_length_buf[env_ids] > 0  # not the start-up reset
-        self.course.record_episodes(env_ids, stepped, ~self.time_out_buf[env_ids])
-        super().reset_idx(env_ids)
-        self.course.rebuild(env_ids)
-        self._write_slot_geometry(env_ids)
-        self.commanded_distance[env_ids] = 0.0
-        self.start_pos[env_ids] = self.sim.qpos[env_ids, 0:3]
-        self.stall_anchor_x[env_ids] = self.start_pos[env_ids, 0]
-        self.stall_time[env_ids] = 0.0
-        self.passed_goal[env_ids] = False
+        mask = env_mask(envs, self.num_envs)
+        travelled = (self.sim.qpos[:, 0] - self.start_pos[:, 0]).clamp(min=0.0)
+        self.course.update_levels(mask, travelled, self._judged_distance())
+        stepped = self.episode_length_buf > 0  # not the start-up reset
+        self.course.record_episodes(mask, stepped, ~self.time_out_buf)
+        super().reset_idx(mask)
+        self.course.rebuild(mask)
+        self._write_slot_geometry(mask)
+        self.commanded_distance.masked_fill_(mask, 0.0)
+        self.start_pos.copy_(torch.where(mask.unsqueeze(1), self.sim.qpos[:, 0:3], self.start_pos))
+        self.stall_anchor_x.copy_(torch.where(mask, self.start_pos[:, 0], self.stall_anchor_x))
+        self.stall_time.masked_fill_(mask, 0.0)
+        self.passed_goal.masked_fill_(mask, False)
 
-    def _judged_distance(self, env_ids: torch.Tensor) -> torch.Tensor:
-        """The commanded distance a finished episode is judged against by the curriculum.
+    def _judged_distance(self) -> torch.Tensor:
+        """The commanded distance a finished episode is judged against by the curriculum, for every env (n,).
 
         A fall ends an episode early, so it is judged against what the whole episode would have asked for (the rest
         at the last command): walking a metre and falling never counts as a pass. Envs that have not taken a step
         (the reset at start-up) get 0, which leaves their level alone."""
-        left = (self.max_episode_length - self.episode_length_buf[env_ids]).clamp(min=0) * self.policy_dt
-        fell = ~self.time_out_buf[env_ids]
-        rest = torch.norm(self.commands[env_ids, :2], dim=1) * left * fell
-        return (self.commanded_distance[env_ids] + rest) * (self.episode_length_buf[env_ids] > 0)
+        left = (self.max_episode_length - self.episode_length_buf).clamp(min=0) * self.policy_dt
+        fell = ~self.time_out_buf
+        rest = torch.norm(self.commands[:, :2], dim=1) * left * fell
+        return (self.commanded_distance + rest) * (self.episode_length_buf > 0)
 
-    def _write_slot_geometry(self, env_ids: torch.Tensor) -> None:
-        """Copy the course boxes of ``env_ids`` into their worlds' slot geoms, bounding data included."""
-        rows, cols = env_ids.unsqueeze(1), self.slot_geoms.unsqueeze(0)
-        centers, halves = self.course.centers[env_ids], self.course.halves[env_ids]
-        self.sim.model_view("geom_pos")[rows, cols] = centers
-        self.sim.model_view("geom_size")[rows, cols] = halves
-        self.sim.model_view("geom_rbound")[rows, cols] = torch.norm(halves, dim=-1)
+    def _write_slot_geometry(self, envs: torch.Tensor) -> None:
+        """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms,
+        bounding data included. No host sync: every world's slots are rewritten, the others with what they held."""
+        mask, cols = env_mask(envs, self.num_envs), self.slot_geoms
+        keep = mask.view(-1, 1, 1)
+        halves = self.course.halves
         aabb = self.sim.model_view("geom_aabb")  # (n, ngeom, 2, 3): local-frame centre and half size
-        aabb[rows, cols, 0] = 0.0
-        aabb[rows, cols, 1] = halves
+        for view, value in (
+            (self.sim.model_view("geom_pos"), self.course.centers),
+            (self.sim.model_view("geom_size"), halves),
+            (self.sim.model_view("geom_rbound"), torch.norm(halves, dim=-1)),
+            (aabb[:, :, 0], torch.zeros_like(halves)),
+            (aabb[:, :, 1], halves),
+        ):
+            old = view[:, cols]
+            view[:, cols] = torch.where(keep if old.dim() == 3 else mask.view(-1, 1), value, old)
 
-    def _log_episodes(self, env_ids: torch.Tensor) -> None:
-        super()._log_episodes(env_ids)
-        self.extras["log"]["left_lane"] = self.left_lane_buf[env_ids].float().mean()  # share of the finished episodes
-        self.extras["log"]["stalled"] = self.stalled_buf[env_ids].float().mean()
+    def _log_episodes(self, envs: torch.Tensor) -> None:
+        super()._log_episodes(envs)
+        mask = env_mask(envs, self.num_envs)
         # Distance made good over distance commanded, among episodes that were commanded to go somewhere (a
-        # standing command has no ratio; without the mask one such reset logged a drift of cm over ~0 m).
-        commanded = self.commanded_distance[env_ids]
-        moving = commanded > MIN_COMMANDED_DISTANCE
-        if bool(moving.any()):
-            travelled = self.sim.qpos[env_ids, 0] - self.start_pos[env_ids, 0]
-            self.extras["log"]["travel_ratio"] = travelled[moving].sum() / commanded[moving].sum()
+        # standing command has no ratio; without the mask one such reset logged a drift of cm over ~0 m): with no
+        # such episode finished, the last ratio is kept.
+        moving = (mask & (self.commanded_distance > MIN_COMMANDED_DISTANCE)).float()
+        travelled = self.sim.qpos[:, 0] - self.start_pos[:, 0]
+        ratio = (travelled * moving).sum() / (self.commanded_distance * moving).sum().clamp(min=1e-9)
+        self._log_held({"left_lane": self._finished_mean(self.left_lane_buf, mask)}, mask.any())
+        self._log_held({"stalled": self._finished_mean(self.stalled_buf, mask)}, mask.any())
+        self._log_held({"travel_ratio": ratio}, moving.sum() > 0)
