@@ -1,9 +1,12 @@
 """PPO plus the teacher's supervised losses: BCE for the collision estimator, MSE for the velocity estimator, and
 ROA (regularized online adaptation) for the privileged estimator.
 
-rsl-rl's ``PPO.update`` has no hook for extra losses, so the auxiliary losses get their own pass over the same
-rollout (before PPO's pass, which clears the storage) with their own optimizer. With every coefficient at zero
-the pass is skipped and the update is exactly rsl-rl's PPO.
+rsl-rl's ``PPO.update`` has no hook for extra losses, so by default the auxiliary losses get their own pass over the
+same rollout (before PPO's pass, which clears the storage) with their own optimizer. With ``aux_cfg["fused"]`` they
+are added to PPO's loss instead, from the same actor forward pass of each PPO mini-batch (see :class:`_FusedAux`):
+one forward and one backward per mini-batch, PPO's optimizer, epochs, mini-batches and gradient clipping (the aux
+``learning_rate``, ``num_epochs``, ``num_mini_batches`` and ``max_grad_norm`` are then unused). With every
+coefficient at zero the auxiliary losses are skipped and the update is exactly rsl-rl's PPO.
 
 The actor must expose ``get_latent(obs)`` filling ``actor.aux`` with ``collision_logits``, ``velocity``,
 ``priv_latent`` (e_t) and ``priv_estimate`` (ê_t) — :class:`rsl_ext.models.TeacherModel` does.
@@ -29,6 +32,7 @@ DEFAULT_AUX = {
     "max_grad_norm": 1.0,
     "collision_labels_group": "collision_labels",
     "velocity_labels_group": "base_velocity",
+    "fused": False,  # add the losses to PPO's loss in PPO's own forward pass, instead of a pass of their own
 }
 
 
@@ -56,14 +60,31 @@ class PPOAux(PPO):
         )
 
     def update(self) -> dict[str, float]:
-        aux = self._aux_update() if self._active(self.update_count) else {}
-        loss = super().update()
+        if not self._active(self.update_count):
+            aux, loss = {}, super().update()
+        elif self.aux_cfg["fused"]:
+            fused = _FusedAux(self)
+            with fused:
+                loss = super().update()
+            aux = fused.summary()
+        else:
+            aux = self._aux_update()
+            loss = super().update()
         self.update_count += 1
         return {**loss, **aux}
 
-    def _aux_losses(self, obs) -> tuple[torch.Tensor, dict[str, torch.Tensor], dict[str, torch.Tensor]]:
+    def _aux_losses(
+        self, obs, forward: bool = True
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor], dict[str, torch.Tensor]]:
+        """The weighted auxiliary loss, its parts and the estimator statistics of one batch.
+
+        Args:
+            obs: The batch's observations (labels included).
+            forward: Run the actor's latent pass; ``False`` reads ``actor.aux`` of the forward that just ran.
+        """
         c = self.aux_cfg
-        self.actor.get_latent(obs)
+        if forward:
+            self.actor.get_latent(obs)
         out = self.actor.aux
         labels = obs[c["collision_labels_group"]].float()
         pos_weight = torch.full_like(labels[0], float(c["collision_pos_weight"]))
@@ -107,10 +128,7 @@ class PPOAux(PPO):
                 self.reduce_parameters()
             torch.nn.utils.clip_grad_norm_(self.actor.parameters(), float(c["max_grad_norm"]))
             self.aux_optimizer.step()
-            for k, v in losses.items():
-                sums[k] = sums.get(k, 0.0) + float(v.detach())
-            for k, v in batch_stats.items():
-                stats[k] = stats.get(k, 0.0) + v
+            _accumulate(sums, stats, losses, batch_stats)
             count += 1
         self.estimator_stats = stats
         return {k: v / max(count, 1) for k, v in sums.items()}
@@ -130,3 +148,59 @@ class PPOAux(PPO):
             "velocity_rmse": (s["vel_se"] / s["n"]).sqrt(),
             "roa_gap": s["roa_gap"] / s["n"],
         }
+
+
+def _accumulate(sums: dict[str, float], stats: dict[str, torch.Tensor], losses: dict, batch_stats: dict) -> None:
+    for k, v in losses.items():
+        sums[k] = sums.get(k, 0.0) + float(v.detach())
+    for k, v in batch_stats.items():
+        stats[k] = stats.get(k, 0.0) + v
+
+
+class _FusedAux:
+    """While active (a ``with`` block around ``PPO.update``), adds the auxiliary loss to PPO's loss, from PPO's own
+    actor forward pass, without copying ``PPO.update``.
+
+    Two hooks, both removed on exit: a forward hook on the actor computes the auxiliary loss of each mini-batch from
+    ``actor.aux`` of that very forward (and the labels in its observations); PPO's optimizer's ``zero_grad``, which
+    ``PPO.update`` calls between its loss and ``loss.backward()``, then back-propagates that loss (keeping the
+    shared graph), so PPO's backward adds its gradients to the auxiliary ones: one gradient, one clip, one step.
+    """
+
+    def __init__(self, alg: PPOAux) -> None:
+        self.alg = alg
+        self.pending: torch.Tensor | None = None
+        self.sums: dict[str, float] = {}
+        self.stats: dict[str, torch.Tensor] = {}
+        self.count = 0
+
+    def __enter__(self) -> _FusedAux:
+        self._hook = self.alg.actor.register_forward_hook(self._after_forward, with_kwargs=True)
+        self._zero_grad = self.alg.optimizer.zero_grad
+        self.alg.optimizer.zero_grad = self._zero_grad_then_aux_backward
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._hook.remove()
+        del self.alg.optimizer.zero_grad  # the instance attribute: the class's method shows again
+        self.pending = None
+
+    def _after_forward(self, module, args, kwargs, output) -> None:
+        if not torch.is_grad_enabled():
+            return  # an inference forward (none in PPO.update today): nothing to learn from
+        obs = args[0] if args else kwargs["obs"]
+        total, losses, batch_stats = self.alg._aux_losses(obs, forward=False)
+        self.pending = total
+        _accumulate(self.sums, self.stats, losses, batch_stats)
+        self.count += 1
+
+    def _zero_grad_then_aux_backward(self, *args, **kwargs) -> None:
+        self._zero_grad(*args, **kwargs)
+        if self.pending is not None:
+            self.pending.backward(retain_graph=True)  # PPO's loss.backward() follows through the same graph
+            self.pending = None
+
+    def summary(self) -> dict[str, float]:
+        """Mean auxiliary losses over the mini-batches; the estimator statistics go to ``alg.estimator_stats``."""
+        self.alg.estimator_stats = self.stats
+        return {k: v / max(self.count, 1) for k, v in self.sums.items()}
