@@ -35,9 +35,10 @@ def gradients_of_update(alg, optimizer_names: tuple[str, ...]) -> dict[str, dict
     grads: dict[str, dict[str, torch.Tensor]] = {}
     params = dict(alg.actor.named_parameters()) | {f"critic.{k}": v for k, v in alg.critic.named_parameters()}
     for name in optimizer_names:
+        own = {id(p) for group in getattr(alg, name).param_groups for p in group["params"]}
 
-        def record(*_, _name=name):
-            grads[_name] = {k: p.grad.clone() for k, p in params.items() if p.grad is not None}
+        def record(*_, _name=name, _own=own):
+            grads[_name] = {k: p.grad.clone() for k, p in params.items() if p.grad is not None and id(p) in _own}
 
         getattr(alg, name).step = record
     alg.update()
