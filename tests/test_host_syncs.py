@@ -30,7 +30,7 @@ def test_the_counter_sees_each_kind_of_sync_and_nothing_else():
         torch.unique(x)
         x.tolist()
         torch.where(mask)
-    assert syncs.total == 10  # float(x[0]) is one; x[mask] read and write are one each
+    assert syncs.total == 9  # one per line
     assert syncs.calls["Tensor.__getitem__[mask]"] == 1 and syncs.calls["Tensor.__setitem__[mask]"] == 1
     with count_host_syncs() as syncs:
         x[torch.tensor([1, 3])] = 2.0

@@ -15,6 +15,12 @@ import mujoco
 _CONTACT_DATA_FOUND_FORCE = 1 | 2
 _CONTACT_REDUCE_NETFORCE = 3
 FLOOR_GEOM = "floor"
+# Collision bits of the geoms the scene adds (floor, obstacle slots). The robot's geoms are contype 1, conaffinity 0
+# (no self-collision); world geoms are contype 2, conaffinity 1, so a robot-world pair matches (1 & 1) and a
+# world-world pair never does (2 & 1 == 0), whatever the bodies: both engines also skip pairs of two dof-less
+# bodies today, but the bits keep a floor-box pair out of the broadphase even if an obstacle body got a joint.
+WORLD_CONTYPE = 2
+WORLD_CONAFFINITY = 1
 
 
 @dataclass
@@ -73,8 +79,8 @@ def _add_obstacle_slots(spec: mujoco.MjSpec, num_slots: int) -> None:
         g.type = mujoco.mjtGeom.mjGEOM_BOX
         g.size = [0.01, 0.01, 0.01]
         g.pos = [0.0, 0.0, -10.0]  # parked below the floor until the course places it
-        g.contype = 1
-        g.conaffinity = 1
+        g.contype = WORLD_CONTYPE
+        g.conaffinity = WORLD_CONAFFINITY
         g.rgba = [0.55, 0.45, 0.35, 1.0]
 
 
@@ -112,8 +118,8 @@ def build_scene(
     floor.name = FLOOR_GEOM
     floor.type = mujoco.mjtGeom.mjGEOM_PLANE
     floor.size = [0.0, 0.0, 0.05]
-    floor.contype = 1
-    floor.conaffinity = 1
+    floor.contype = WORLD_CONTYPE
+    floor.conaffinity = WORLD_CONAFFINITY
 
     for link in link_bodies:
         _add_contact_sensor(spec, f"floor_contact_{link}", link, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
