@@ -1,17 +1,44 @@
-"""The benchmark script prints one line of JSON with the speed figures (no timing is asserted)."""
+"""The benchmark and profile scripts print their figures (no timing is asserted)."""
 
 from __future__ import annotations
 
 import json
 
-from legged_traverse.scripts import benchmark
+import pytest
+
+from legged_traverse.scripts import benchmark, profile_step
 
 
-def test_benchmark_prints_one_json_line(capsys):
-    benchmark.main(["--task", "go2_flat", "--num_envs", "2", "--device", "cpu", "--steps", "2", "--iterations", "1"])
+def test_benchmark_prints_one_json_line_per_env_count(capsys):
+    argv = ["--task", "go2_flat", "--num_envs", "2,3", "--device", "cpu", "--steps", "2", "--iterations", "1"]
+    benchmark.main(argv)
     out = capsys.readouterr().out.strip().splitlines()
-    assert len(out) == 1
-    figures = json.loads(out[0])
-    assert figures["task"] == "go2_flat" and figures["num_envs"] == 2 and figures["card"] == "cpu"
-    assert figures["physics_steps_per_s"] > 0 and figures["env_steps_per_s_ppo"] > 0
-    assert figures["nonfinite_resets"] == 0
+    assert len(out) == 2
+    for line, n in zip(out, (2, 3)):
+        figures = json.loads(line)
+        assert figures["task"] == "go2_flat" and figures["num_envs"] == n and figures["card"] == "cpu"
+        for key in ("physics_steps_per_s", "env_steps_per_s_physics", "bare_physics_steps_per_s"):
+            assert figures[key] > 0, key
+        assert figures["env_steps_per_s_step"] > 0 and figures["env_steps_per_s_ppo"] > 0
+        assert figures["nonfinite_resets"] == 0
+
+
+def test_benchmark_rejects_a_bad_env_count_list():
+    with pytest.raises(SystemExit):
+        benchmark.main(["--num_envs", "4096,lots"])
+
+
+def test_profile_times_every_part_of_a_step_and_an_iteration(capsys):
+    argv = ["--task", "go2_traverse", "--num_envs", "4", "--device", "cpu", "--steps", "3", "--iterations", "2"]
+    profile_step.main(argv)
+    result = json.loads(capsys.readouterr().out)
+    assert result["host_syncs_per_step"] == 0, result["host_sync_calls"]
+    step = result["env_step"]
+    for name in ("env.step", "physics", "observations", "collision domain", "collision labels", "rewards", "resets"):
+        assert step[name]["calls"] > 0, name
+    assert {"terminations", "course rebuild", "curriculum", "history"} <= set(step)
+    assert step["env.step"]["ms"] >= step["physics"]["ms"] and step["env.step"]["calls"] == 1.0
+    iteration = result["ppo_iteration"]
+    for name in ("rollout inference", "update", "aux estimator pass", "env.step"):
+        assert iteration[name]["ms"] > 0, name
+    assert "| physics |" in profile_step.markdown(result)

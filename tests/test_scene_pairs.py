@@ -3,6 +3,9 @@ the world geoms' collision bits lose no robot-world contact."""
 
 from __future__ import annotations
 
+import contextlib
+import io
+
 import mujoco
 import mujoco_warp as mjw
 import numpy as np
@@ -10,8 +13,11 @@ import warp as wp
 
 import legged_traverse.envs  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.sim import scene as scene_module
 from legged_traverse.sim.scene import OBSTACLE_BODY, build_scene
 from legged_traverse.terrain.course import make_obstacles
+from legged_traverse.utils.cli import seed_everything
+from legged_traverse.utils.runner_factory import make_runner
 
 
 def traverse_scene():
@@ -75,3 +81,25 @@ def test_world_bits_keep_every_robot_world_contact_and_no_world_world_one():
     assert now == before  # no robot-world contact lost (and none gained)
     assert any(a in scene.slot_geoms or b in scene.slot_geoms for a, b in now)  # the legs do touch the box
     assert not any(a in world and b in world for a, b in now)
+
+
+def train_losses(iterations: int = 3) -> list[dict[str, float]]:
+    """The losses of each PPO update of a short go2_traverse run on a fixed seed (4 envs, 8 steps per iteration)."""
+    env_cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
+    env_cfg.env.num_envs = 4
+    train_cfg.runner.num_steps_per_env = 8
+    seed_everything(0)
+    env = task_registry.make_env("go2_traverse", env_cfg, verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):
+        runner = make_runner(env, train_cfg, log_dir=None, device="cpu")
+    losses, update = [], runner.alg.update
+    runner.alg.update = lambda: losses.append(update()) or losses[-1]
+    runner.learn(iterations)
+    return losses
+
+
+def test_the_world_bits_leave_training_exactly_as_it_was(monkeypatch):
+    now = train_losses()
+    monkeypatch.setattr(scene_module, "WORLD_CONTYPE", 1)  # the bits before: contype = conaffinity = 1
+    monkeypatch.setattr(scene_module, "WORLD_CONAFFINITY", 1)
+    assert train_losses() == now and len(now) == 3

@@ -1,11 +1,16 @@
 """Speed of a task: ``python -m legged_traverse.scripts.benchmark --task go2_flat --num_envs 4096``.
 
-Prints JSON with
+``--num_envs`` takes one count or a comma-separated list (``4096,16384``): one line of JSON per count, each with
 - ``physics_steps_per_s``: world-steps of MuJoCo-Warp alone (the captured decimation loop, no env logic),
-- ``env_steps_per_s_stepping``: env steps of ``env.step`` with random actions (physics + rewards + obs + resets),
-- ``env_steps_per_s_ppo``: env steps of full PPO iterations (rollout with the policy + PPO update),
-- on obstacle tasks, ``collision_domain_ms``: one evaluation of the collision-domain grid for all envs.
-The first call of each phase (kernel compile, graph capture) is excluded.
+- ``env_steps_per_s_physics``: the same in env steps (``physics_steps_per_s / decimation``),
+- ``bare_physics_steps_per_s``: world-steps of the bare robot on the floor (no sensors, no obstacle slots, no
+  per-world fields): the ceiling for the task's physics,
+- ``env_steps_per_s_step``: env steps of ``env.step`` with random actions (physics + rewards + obs + resets),
+- ``env_steps_per_s_ppo``: env steps of full PPO iterations with the task's own runner and networks,
+- ``card``: the device's name; on obstacle tasks, ``collision_domain_ms``: one evaluation of the collision-domain
+  grid for all envs.
+The first call of each phase (kernel compile, graph capture) is excluded. The env's health flags are read once
+before and once after the timed phases (``env.check_health()``), as the runner does once per iteration.
 """
 
 from __future__ import annotations
@@ -20,6 +25,8 @@ import torch
 
 import legged_traverse.envs  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.sim.scene import build_scene
+from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.utils.cli import default_device, one_line_errors, seed_everything
 from legged_traverse.utils.runner_factory import make_runner
 
@@ -36,14 +43,12 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
     t0 = time.perf_counter()
     env = task_registry.make_env(task, env_cfg, device=device, verbose=False)
     env.step(torch.zeros(num_envs, env.num_actions, device=device))  # compile + capture
+    env.check_health()  # from here on the steps leave the overflow flags to us
     _sync(device)
     setup_s = time.perf_counter() - t0
 
-    t = time.perf_counter()
-    for _ in range(steps):
-        env.sim.step()
-    _sync(device)
-    physics = steps * env.sim.options.decimation * num_envs / (time.perf_counter() - t)
+    physics = _physics_steps_per_s(env.sim, steps, device)
+    bare = _physics_steps_per_s(_bare_sim(env, device), steps, device)
 
     actions = torch.zeros(num_envs, env.num_actions, device=device)
     t = time.perf_counter()
@@ -52,6 +57,7 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
         env.step(actions)
     _sync(device)
     stepping = steps * num_envs / (time.perf_counter() - t)
+    env.check_health()
 
     extra = _collision_domain_timing(env, device) if hasattr(env, "collision_domain") else {}
 
@@ -64,6 +70,7 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
     _sync(device)
     ppo_s = time.perf_counter() - t
     ppo = iterations * train_cfg.runner.num_steps_per_env * num_envs / ppo_s
+    env.check_health()
 
     card = torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu"
     return {
@@ -75,12 +82,37 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
         "cuda_graph": env.sim.use_graph,
         "setup_s": round(setup_s, 2),
         "physics_steps_per_s": round(physics),
-        "env_steps_per_s_stepping": round(stepping),
+        "env_steps_per_s_physics": round(physics / env.sim.options.decimation),
+        "bare_physics_steps_per_s": round(bare),
+        "env_steps_per_s_step": round(stepping),
         "env_steps_per_s_ppo": round(ppo),
         "ppo_iteration_s": round(ppo_s / iterations, 4),
         "nonfinite_resets": int(env.nonfinite_total),
         **extra,
     }
+
+
+def _physics_steps_per_s(sim: WarpSim, steps: int, device: str) -> float:
+    """World-steps per second of ``sim`` alone (its first step, compile and capture, untimed)."""
+    sim.step()
+    _sync(device)
+    t = time.perf_counter()
+    for _ in range(steps):
+        sim.step()
+    _sync(device)
+    return steps * sim.options.decimation * sim.num_worlds / (time.perf_counter() - t)
+
+
+def _bare_sim(env, device: str) -> WarpSim:
+    """The task's robot (its PD gains included) standing on the floor and nothing else: no contact sensors, no
+    obstacle slots, no per-world fields."""
+    c = env.cfg
+    scene = build_scene(c.asset.file, [], c.sim.dt, int(c.sim.solver_iterations), int(c.sim.ls_iterations))
+    env._configure_model(scene.model)
+    bare = WarpSim(scene.model, SimOptions(**{**vars(env.sim.options), "batched_fields": ()}))
+    bare.qpos.copy_(env.safe_qpos[:, : bare.qpos.shape[1]].expand_as(bare.qpos))  # the start pose
+    bare.ctrl.copy_(env.default_dof_pos.expand_as(bare.ctrl))
+    return bare
 
 
 def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
@@ -110,14 +142,25 @@ def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_flat")
-    p.add_argument("--num_envs", type=int, default=4096)
+    p.add_argument("--num_envs", default="4096", help="one count or a comma-separated list, e.g. 4096,16384")
     p.add_argument("--device", default=None)
     p.add_argument("--steps", type=int, default=200, help="steps per timed phase")
     p.add_argument("--iterations", type=int, default=5, help="timed PPO iterations")
     a = p.parse_args(argv)
-    if a.num_envs < 1:
-        raise ValueError(f"--num_envs must be at least 1, got {a.num_envs}")
-    print(json.dumps(benchmark(a.task, a.num_envs, default_device(a.device), a.steps, a.iterations)))
+    counts = _env_counts(a.num_envs)
+    device = default_device(a.device)
+    for n in counts:
+        print(json.dumps(benchmark(a.task, n, device, a.steps, a.iterations)), flush=True)
+
+
+def _env_counts(text: str) -> list[int]:
+    try:
+        counts = [int(part) for part in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--num_envs takes counts separated by commas (e.g. 4096,16384), got {text!r}") from None
+    if any(n < 1 for n in counts):
+        raise ValueError(f"--num_envs must be at least 1, got {text}")
+    return counts
 
 
 if __name__ == "__main__":

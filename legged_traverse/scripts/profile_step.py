@@ -5,7 +5,8 @@ Per env step (random actions): physics; physics state read (with the collision l
 terminations; rewards; resets (with the curriculum and course rewrites, and the episode logs); observations (each
 group, the history, the collision domain); and the host syncs the step makes (counted in a separate pass). Per PPO
 iteration (the task's own runner and networks): rollout inference, env steps, storage, returns, the auxiliary
-estimator pass and the PPO update.
+estimator pass and the PPO update; and the host syncs of a whole iteration, the runner's included (run without a
+log directory, so rsl-rl's logger makes none).
 
 Sections are timed by wrapping methods of the env/algorithm *instances* from here, so the env's own code carries no
 instrumentation. On CUDA a section is a pair of CUDA events (GPU time between them); on CPU, ``perf_counter``.
@@ -182,6 +183,8 @@ def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) 
     with contextlib.redirect_stdout(sys.stderr):  # rsl-rl prints the networks: keep stdout for the table
         runner = make_runner(env, train_cfg, log_dir=None, device=device)
     runner.learn(1)  # warm-up
+    with count_host_syncs() as iteration_syncs:  # the runner's own (check_for_nan, PPO's loss .item() calls)
+        runner.learn(1)
     for method, name in ALG_SECTIONS:
         if hasattr(runner.alg, method):
             timer.wrap(runner.alg, method, name)
@@ -208,6 +211,8 @@ def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) 
         "host_sync_calls": dict(syncs.calls),
         "env_step_wall_ms": round(wall_ms, 4),
         "env_step": step_sections,
+        "host_syncs_per_iteration": iteration_syncs.total,
+        "host_sync_calls_per_iteration": dict(iteration_syncs.calls),
         "ppo_iteration_wall_s": round(iteration_s, 4),
         "ppo_iteration": iteration_sections,
     }
