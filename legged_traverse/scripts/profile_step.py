@@ -223,7 +223,8 @@ def markdown(result: dict) -> str:
     lines = [
         f"**{result['task']}**, {result['num_envs']} envs, {result['card']} ({result['timer']}): "
         f"{result['env_step_wall_ms']} ms per env step (wall), {result['host_syncs_per_step']} host syncs per step, "
-        f"{result['ppo_iteration_wall_s']} s per PPO iteration (wall)",
+        f"{result['ppo_iteration_wall_s']} s per PPO iteration (wall), {result['host_syncs_per_iteration']} host syncs "
+        "per PPO iteration (runner included)",
     ]
     for title, key in (("per env step", "env_step"), ("per PPO iteration", "ppo_iteration")):
         lines += ["", f"| section ({title}) | ms | self ms | calls |", "|---|---:|---:|---:|"]
