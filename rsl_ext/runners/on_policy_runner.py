@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import random
 import time
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 import torch
@@ -76,6 +77,23 @@ def set_rng_state(state: dict) -> None:
         torch.cuda.set_rng_state_all([s.cpu() for s in state["cuda"]])
 
 
+@runtime_checkable
+class HealthCheckedEnv(Protocol):
+    """An env that reads its simulator's health flags on the host when asked (once per iteration), so that its steps
+    need not."""
+
+    def check_health(self) -> None: ...
+
+
+@runtime_checkable
+class CheckpointedEnv(Protocol):
+    """An env whose own progress (e.g. a curriculum) checkpoints keep and resumes restore."""
+
+    def curriculum_state(self) -> dict: ...
+
+    def load_curriculum_state(self, state: dict) -> None: ...
+
+
 class _TimeLimitReached(Exception):
     pass
 
@@ -95,18 +113,20 @@ class LeggedRunnerMixin:
     time_limit_s: float | None = None
 
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        """rsl-rl's loop; after each iteration's log the env's health is read (:class:`HealthCheckedEnv`, once per
+        iteration instead of inside the steps) and the clock checked against ``time_limit_s``."""
         self.remove_stale_temps()
-        if not self.time_limit_s:
-            return super().learn(num_learning_iterations, init_at_random_ep_len)
-        deadline = time.monotonic() + float(self.time_limit_s)
+        deadline = time.monotonic() + float(self.time_limit_s) if self.time_limit_s else None
         plain_log = self.logger.log
 
-        def log_then_check_clock(*args, **kwargs):
+        def log_then_check(*args, **kwargs):
             plain_log(*args, **kwargs)
-            if self._past(deadline):
+            if isinstance(self.env, HealthCheckedEnv):
+                self.env.check_health()
+            if deadline is not None and self._past(deadline):
                 raise _TimeLimitReached
 
-        self.logger.log = log_then_check_clock
+        self.logger.log = log_then_check
         try:
             super().learn(num_learning_iterations, init_at_random_ep_len)
         except _TimeLimitReached:
@@ -153,7 +173,7 @@ class LeggedRunnerMixin:
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
         saved["infos"] = infos
-        saved["curriculum"] = self.env.curriculum_state() if hasattr(self.env, "curriculum_state") else {}
+        saved["curriculum"] = self.env.curriculum_state() if isinstance(self.env, CheckpointedEnv) else {}
         saved["rng_state"] = rng_state()
         saved["logger_totals"] = {"timesteps": self.logger.tot_timesteps, "time_s": self.logger.tot_time}
         atomic_torch_save(saved, path)
@@ -183,7 +203,7 @@ class LeggedRunnerMixin:
         self._restore(loaded, path, load_cfg_for(loaded, None, self.checkpoint_parts), True)
         self._apply_configured_learning_rate()
         curriculum = loaded.get("curriculum")
-        if curriculum and hasattr(self.env, "load_curriculum_state"):
+        if curriculum and isinstance(self.env, CheckpointedEnv):
             self.env.load_curriculum_state(curriculum)
             print(f"curriculum resumed from {path}")
         totals = loaded.get("logger_totals")
