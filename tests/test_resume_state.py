@@ -134,3 +134,18 @@ def test_return_scaler_divides_by_the_std_of_discounted_returns():
         std = torch.stack(seen).flatten().std(unbiased=False).clamp(min=scaler.eps)
         torch.testing.assert_close(out, r / std)
     torch.testing.assert_close(scaler.returns, g)
+
+
+def test_runner_reads_the_env_health_once_per_iteration(tmp_path):
+    """The env's host-side health read (overflow flags) happens once per iteration, from the runner, not in steps."""
+
+    class CheckedEnv(ResumableDummyEnv):
+        checks = 0
+
+        def check_health(self) -> None:
+            self.checks += 1
+
+    torch.manual_seed(0)
+    env = CheckedEnv(seed=0)
+    TeacherRunner(env, copy.deepcopy(config(False)), log_dir=None, device="cpu").learn(3)
+    assert env.checks == 3

@@ -242,7 +242,8 @@ class LeggedRobot(VecEnv):
         from outside, :meth:`step` no longer checks by itself every ``sim.overflow_check_interval`` steps, so the
         steps stay free of host syncs."""
         self._health_checked_by_caller = True
-        self._read_health()
+        with torch.inference_mode():  # the counters are updated in the rollout, under rsl-rl's inference mode
+            self._read_health()
 
     _health_checked_by_caller = False  # until a caller takes over, step checks every sim.overflow_check_interval
 
