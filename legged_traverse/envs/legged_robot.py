@@ -372,7 +372,7 @@ class LeggedRobot(VecEnv):
         col = mask.unsqueeze(1)
         self._log_episodes(mask)
         self._reset_physics(mask)
-        self._redraw_selected(mask)
+        self._redraw_physics(mask)
         fresh = cmd_fns.sample_commands(
             self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
         )
@@ -405,42 +405,30 @@ class LeggedRobot(VecEnv):
         self.sim.data_view("actuator_force").masked_fill_(col, 0.0)
         self.sim.clear_warmstart(mask)
 
-    def _redraw_selected(self, mask: torch.Tensor) -> None:
-        """:meth:`_redraw_physics` for the worlds in ``mask`` without a host sync: it runs for every env, and what it
-        wrote for the others (the ``dr_*`` draws and the batched model fields) is put back."""
-        before = {k: v.clone() for k, v in self._redraw_state().items()}
-        if getattr(self, "_every_env", None) is None:
-            self._every_env = torch.arange(self.num_envs, device=self.device)
-        self._redraw_physics(self._every_env)
-        for k, new in self._redraw_state().items():
-            keep = mask.view(-1, *([1] * (new.dim() - 1)))
-            new.copy_(torch.where(keep, new, before[k]))
+    def _redraw_physics(self, mask: torch.Tensor) -> None:
+        """New friction, base mass, CoM and motor strength for the worlds in ``mask``, written into the batched model.
 
-    def _redraw_state(self) -> dict[str, torch.Tensor]:
-        """Everything :meth:`_redraw_physics` may write: per-env ``dr_*`` tensors and every batched model field."""
-        state = {
-            k: v
-            for k, v in vars(self).items()
-            if k.startswith("dr_") and isinstance(v, torch.Tensor) and v.shape[:1] == (self.num_envs,)
-        }
-        state.update({f"model.{f}": self.sim.model_view(f) for f in self.sim.options.batched_fields})
-        return state
+        Drawn for every env and kept for the masked ones (``torch.where``), so no count reaches the host."""
+        draws = events.draw_physics(self.cfg.domain_rand, self.num_envs, self.num_actions, self.device)
 
-    def _redraw_physics(self, env_ids: torch.Tensor) -> None:
-        """New friction, base mass, CoM and motor strength for ``env_ids``, written into the batched model."""
-        draws = events.draw_physics(self.cfg.domain_rand, len(env_ids), self.num_actions, self.device)
-        self.dr_friction[env_ids] = draws["friction"]
-        self.dr_added_mass[env_ids] = draws["added_mass"]
-        self.dr_com_displacement[env_ids] = draws["com_displacement"]
-        self.dr_motor_strength[env_ids] = draws["motor_strength"]
+        def keep(new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+            return torch.where(mask.view(-1, *([1] * (old.dim() - 1))), new, old)
+
+        for name in ("friction", "added_mass", "com_displacement", "motor_strength"):
+            buf = getattr(self, f"dr_{name}")
+            buf.copy_(keep(draws[name], buf))
         sim, b = self.sim, self.base_body
-        sim.model_view("geom_friction")[env_ids, :, 0] = self.nominal_friction * draws["friction"].unsqueeze(1)
-        sim.model_view("body_mass")[env_ids, b] = self.nominal_base_mass + draws["added_mass"]
-        sim.model_view("body_ipos")[env_ids, b] = self.nominal_base_ipos + draws["com_displacement"]
-        kp, kd, s = self.cfg.control.stiffness, self.cfg.control.damping, draws["motor_strength"]
-        sim.model_view("actuator_gainprm")[env_ids, :, 0] = kp * s
-        sim.model_view("actuator_biasprm")[env_ids, :, 1] = -kp * s
-        sim.model_view("actuator_biasprm")[env_ids, :, 2] = -kd * s
+        friction = sim.model_view("geom_friction")[:, :, 0]
+        friction.copy_(keep(self.nominal_friction * draws["friction"].unsqueeze(1), friction))
+        mass = sim.model_view("body_mass")[:, b]
+        mass.copy_(keep(self.nominal_base_mass + draws["added_mass"], mass))
+        ipos = sim.model_view("body_ipos")[:, b]
+        ipos.copy_(keep(self.nominal_base_ipos + draws["com_displacement"], ipos))
+        kp, kd, strength = self.cfg.control.stiffness, self.cfg.control.damping, draws["motor_strength"]
+        gain, bias = sim.model_view("actuator_gainprm")[:, :, 0], sim.model_view("actuator_biasprm")
+        gain.copy_(keep(kp * strength, gain))
+        bias[:, :, 1].copy_(keep(-kp * strength, bias[:, :, 1]))
+        bias[:, :, 2].copy_(keep(-kd * strength, bias[:, :, 2]))
 
     def _log_episodes(self, envs: torch.Tensor) -> None:
         """Episode statistics of finished envs, put in ``extras["log"]`` beside the per-step metrics: rsl-rl's logger

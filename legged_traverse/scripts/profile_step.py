@@ -46,7 +46,7 @@ ENV_SECTIONS = (
     ("", "reset_idx", "resets"),
     ("", "_log_episodes", "episode log"),
     ("", "_reset_physics", "reset physics"),
-    ("", "_redraw_selected", "domain randomisation redraw"),
+    ("", "_redraw_physics", "domain randomisation redraw"),
     ("course", "update_levels", "curriculum"),
     ("course", "record_episodes", "curriculum"),
     ("course", "rebuild", "course rebuild"),
