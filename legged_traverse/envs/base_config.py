@@ -23,10 +23,8 @@ class LeggedRobotCfg:
         num_envs = 4096
         num_actions = 12
         episode_length_s = 20.0  # episode time-out, reported separately (bootstrapped by PPO)
-        send_timeouts = True
 
     class terrain:
-        mesh_type = "plane"
         friction = 1.0  # nominal friction of every geom (randomised by domain_rand)
 
     class commands:
@@ -44,8 +42,6 @@ class LeggedRobotCfg:
     class init_state:
         pos = [0.0, 0.0, 0.32]  # base position [m]
         rot = [1.0, 0.0, 0.0, 0.0]  # base quaternion, MuJoCo order w x y z
-        lin_vel = [0.0, 0.0, 0.0]
-        ang_vel = [0.0, 0.0, 0.0]
         default_joint_angles: dict[str, float] = {}  # joint name -> target angle [rad] at action 0
         dof_pos_reset_scale = [0.5, 1.5]  # reset joint angles = default * U(range)
         base_vel_reset = 0.5  # reset base linear/angular velocity ~ U(-v, v)

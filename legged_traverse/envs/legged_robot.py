@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 import mujoco
-import numpy as np
 import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
@@ -469,7 +468,3 @@ class LeggedRobot(VecEnv):
 
     def load_curriculum_state(self, state: dict) -> None:
         pass
-
-    # ================================================================== helpers
-    def dof_pos_default_np(self) -> np.ndarray:
-        return self.default_dof_pos.squeeze(0).cpu().numpy()
