@@ -226,3 +226,11 @@ def test_cuda_device() -> None:
     assert quat_rotate(q, v).device.type == "cuda"
     assert projected_gravity(q).device.type == "cuda"
     assert quat_from_euler_xyz(v[:, 0], v[:, 1], v[:, 2]).device.type == "cuda"
+
+
+def test_roll_from_gravity_reads_the_roll_of_a_rolled_base():
+    from legged_traverse.utils.math import projected_gravity, quat_from_angle_axis, roll_from_gravity
+
+    angles = torch.tensor([-0.7, 0.0, 0.3, 1.2])
+    q = quat_from_angle_axis(angles, torch.tensor([1.0, 0.0, 0.0]).expand(4, 3))
+    torch.testing.assert_close(roll_from_gravity(projected_gravity(q)), angles)

@@ -43,6 +43,7 @@ def test_a_robot_put_into_the_riser_touches_it_and_one_put_past_the_goal_passes(
 
     out = trace(env, place_then_stand, steps=10, every=5)
     assert [r["t"] for r in out["rows"]] == [round(5 * env.policy_dt, 2), round(10 * env.policy_dt, 2)]
+    assert all(0.0 <= r["roll_deg"] < 30.0 for r in out["rows"])  # the bases stay near level here
     assert out["first_contacts"][0], "the robot pushed into the riser touched nothing"
     assert len(set(out["first_contacts"][0])) == len(out["first_contacts"][0])  # each link once, in order
     assert out["first_contacts"][2] == [] and out["first_contacts"][3] == []  # standing in front of it

@@ -3,7 +3,8 @@
 
 Every env gets the same obstacle at the same value (e.g. a 0.22 m step), a forward command of ``--speed`` m/s, no
 noise and no pushes, and one episode of ``--episode_s`` seconds, as in ``evaluate``. Prints JSON lines:
-- every ``--every_s`` seconds, the envs still in their first episode (``alive``), their mean base x and height, and
+- every ``--every_s`` seconds, the envs still in their first episode (``alive``), their mean base x and height, the
+  mean absolute base roll in degrees (``roll_deg``: how far the body tilts, e.g. to pass a narrow crack), and
   for each link in collision with the obstacle the share of those envs where it is;
 - per env, the links in the order they first touched the obstacle (``first_contacts``);
 - a summary: the share that passed the goal line, the share that fell (or left the lane), of those by a termination
@@ -22,6 +23,7 @@ from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.utils.cli import base_parser, one_line_errors
+from legged_traverse.utils.math import roll_from_gravity
 
 
 @torch.inference_mode()
@@ -40,12 +42,14 @@ def trace(env, policy, steps: int, every: int) -> dict:
         touched |= new
         if (t + 1) % every == 0 and alive.any():
             share = env.collision_labels[alive].float().mean(dim=0)
+            roll = torch.rad2deg(roll_from_gravity(env.projected_gravity))
             rows.append(
                 {
                     "t": round((t + 1) * env.policy_dt, 2),
                     "alive": int(alive.sum()),
                     "base_x": round(float(env.base_pos[alive, 0].mean()), 3),
                     "base_z": round(float(env.base_pos[alive, 2].mean()), 3),
+                    "roll_deg": round(float(roll[alive].abs().mean()), 1),  # mean |base roll|: tilting through a crack
                     "in_collision": {names[j]: round(float(share[j]), 3) for j in share.nonzero().flatten().tolist()},
                 }
             )

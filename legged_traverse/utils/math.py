@@ -262,3 +262,10 @@ def projected_gravity(q: torch.Tensor) -> torch.Tensor:
     gy = -2.0 * (w * x + y * z)
     gz = 2.0 * (x * x + y * y) - 1.0
     return torch.stack((gx, gy, gz), dim=-1)
+
+
+def roll_from_gravity(gravity: torch.Tensor) -> torch.Tensor:
+    """Base roll [rad] from the gravity direction in the base frame (:func:`projected_gravity`): ``atan2(-g_y, -g_z)``,
+    positive for the left side up. Shape: (..., 3) -> (...)."""
+    _check_last_dim(gravity, 3, "gravity")
+    return torch.atan2(-gravity[..., 1], -gravity[..., 2])
