@@ -49,8 +49,10 @@ def train(args):
         )
         load_checkpoint_file(teacher_path)
     # a resumed run goes on with the joint law it was trained with, a student with its teacher's
-    for line in apply_trained_control(env_cfg, resume_path or teacher_path or "", getattr(args, "set", None)):
-        print(line)
+    trained_from = resume_path or teacher_path
+    if trained_from:
+        for line in apply_trained_control(env_cfg, trained_from, getattr(args, "set", None)):
+            print(line)
 
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=ranks.is_main)
     log_dir = None
