@@ -44,6 +44,14 @@ FEET_STUMBLE_RATIO = 4.0  # Table III: |F_hor| > 4 |F_ver|
 
 
 # --------------------------------------------------------------------------- task
+def _speed_along_heading(s) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """``(v_cmd, p, moving)``: the commanded speed, the forward base speed projected onto the commanded heading, and
+    whether the command is to walk (at least ``cfg.commands.small_command_threshold``). Each shape: (n,)."""
+    v_cmd = s.commands[:, 0]
+    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
+    return v_cmd, p, v_cmd >= s.cfg.commands.small_command_threshold
+
+
 @reward
 def goal_velocity(s) -> torch.Tensor:
     """Linear-velocity tracking with a heading constraint (paper eq. 4–5).
@@ -63,9 +71,7 @@ def goal_velocity(s) -> torch.Tensor:
     negative ``v_cmd`` counts as standing too. The lateral command and lateral velocity are ignored.
     """
     rw = s.cfg.rewards
-    v_cmd = s.commands[:, 0]
-    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
-    moving = v_cmd >= s.cfg.commands.small_command_threshold
+    v_cmd, p, moving = _speed_along_heading(s)
     safe_cmd = torch.where(moving, v_cmd, torch.ones_like(v_cmd))
     ratio = torch.abs(torch.minimum(p, safe_cmd) / safe_cmd)
     gain = rw.goal_velocity_k_positive * (p > 0).float() + rw.goal_velocity_k_negative * (p < 0).float()
@@ -80,9 +86,7 @@ def overspeed(s) -> torch.Tensor:
     so a policy trained on it alone runs at ~1.6 m/s whatever it is told; this term makes the command an upper bound
     too. Zero for standing commands.
     """
-    v_cmd = s.commands[:, 0]
-    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
-    moving = v_cmd >= s.cfg.commands.small_command_threshold
+    v_cmd, p, moving = _speed_along_heading(s)
     return torch.square(torch.clamp(p - v_cmd, min=0.0)) * moving.float()
 
 

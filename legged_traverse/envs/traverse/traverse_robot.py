@@ -99,11 +99,15 @@ class LeggedTraverse(LeggedRobot):
             bool(self.cfg.asset.feet_support_is_ground),
         )
 
-    def _compute_observations(self):
-        # h_t only feeds observations: computed once per step, after resets, not on every state read
+    def _update_collision_domain(self) -> None:
+        """h_t of every env from its base pose and its obstacle's boxes."""
         self.collision_domain = collision.occupancy(
             self.base_pos, yaw_from_quat(self.base_quat), self.domain_offsets, self.course.centers, self.course.halves
         )
+
+    def _compute_observations(self):
+        # h_t only feeds observations: computed once per step, after resets, not on every state read
+        self._update_collision_domain()
         return super()._compute_observations()
 
     def _update_state(self) -> None:
@@ -263,8 +267,6 @@ class LeggedTraverse(LeggedRobot):
         self.sim.clear_warmstart(ids)
         self.sim.forward()
         self._read_physics_state()
-        self.collision_domain = collision.occupancy(
-            self.base_pos, yaw_from_quat(self.base_quat), self.domain_offsets, self.course.centers, self.course.halves
-        )
+        self._update_collision_domain()
         self.feet_pos_fresh[ids] = True
         self.history_fresh[ids] = True
