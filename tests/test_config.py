@@ -11,7 +11,6 @@ from legged_traverse.utils.config import (
     instantiate,
     is_config_node,
     set_dotted,
-    update_class_from_dict,
 )
 
 
@@ -129,70 +128,6 @@ def test_is_config_node() -> None:
     assert is_config_node(Base) and is_config_node(instantiate(Base))
     for leaf in (1, 1.0, "s", None, [Base], {"a": 1}, torch.zeros(1), torch.float32, len):
         assert not is_config_node(leaf)
-
-
-def test_update_class_from_dict_on_instance() -> None:
-    Base, _ = _make_cfgs()
-    cfg = instantiate(Base)
-    update_class_from_dict(
-        cfg,
-        {"seed": 9, "env": {"num_envs": 16}, "rewards": {"scales": {"torques": -1.0}}, "control": {"stiffness": {}}},
-    )
-    assert cfg.seed == 9
-    assert cfg.env.num_envs == 16 and cfg.env.obs_dims == [48, 187]
-    assert cfg.rewards.scales.torques == -1.0 and cfg.rewards.scales.tracking_lin_vel == 1.0
-    assert cfg.control.stiffness == {}  # dict-valued settings are replaced, not merged
-    assert Base.seed == 1 and Base.env.num_envs == 4096 and Base.rewards.scales.torques == -1e-5
-
-
-def test_update_class_from_dict_round_trip() -> None:
-    _, Child = _make_cfgs()
-    d = class_to_dict(Child)
-    cfg = instantiate(Child)
-    cfg.seed = 123
-    cfg.rewards.scales.torques = 0.0
-    update_class_from_dict(cfg, d)
-    assert class_to_dict(cfg) == d
-
-
-@pytest.mark.parametrize(
-    ("update", "path"),
-    [
-        ({"sed": 3}, "sed"),
-        ({"env": {"num_env": 3}}, "env.num_env"),
-        ({"rewards": {"scales": {"tracking_lin_vell": 2.0}}}, "rewards.scales.tracking_lin_vell"),
-        ({"_private": 1}, "_private"),
-        ({"helper": 1}, "helper"),
-    ],
-)
-def test_update_unknown_key_raises_with_dotted_path(update: dict, path: str) -> None:
-    Base, _ = _make_cfgs()
-    cfg = instantiate(Base)
-    with pytest.raises(KeyError) as excinfo:
-        update_class_from_dict(cfg, update)
-    message = str(excinfo.value)
-    assert f"'{path}'" in message
-    assert "\n" not in message
-
-
-def test_update_unknown_key_suggests_close_match() -> None:
-    Base, _ = _make_cfgs()
-    with pytest.raises(KeyError, match="did you mean: tracking_lin_vel"):
-        update_class_from_dict(instantiate(Base), {"rewards": {"scales": {"tracking_lin_vell": 2.0}}})
-
-
-def test_update_group_with_scalar_raises() -> None:
-    Base, _ = _make_cfgs()
-    with pytest.raises(TypeError, match=r"rewards\.scales"):
-        update_class_from_dict(instantiate(Base), {"rewards": {"scales": 1.0}})
-
-
-def test_update_class_does_not_modify_base_class() -> None:
-    Base, Child = _make_cfgs()
-    update_class_from_dict(Child, {"env": {"num_envs": 8}, "rewards": {"scales": {"torques": 3.0}}})
-    assert Child.env.num_envs == 8 and Child.rewards.scales.torques == 3.0
-    assert Base.env.num_envs == 4096  # inherited group was detached, not edited
-    assert issubclass(Child.env, Base.env)
 
 
 def test_instantiate_no_leakage_between_instances_and_class() -> None:

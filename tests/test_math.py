@@ -8,14 +8,12 @@ import mujoco
 import numpy as np
 import pytest
 import torch
+from quaternions import quat_conjugate, quat_from_euler_xyz, quat_mul
 
 from legged_traverse.utils.math import (
     normalize,
     projected_gravity,
-    quat_conjugate,
     quat_from_angle_axis,
-    quat_from_euler_xyz,
-    quat_mul,
     quat_rotate,
     quat_rotate_inverse,
     wrap_to_pi,

@@ -32,7 +32,7 @@ import json
 import os
 from typing import Any, TypeVar
 
-__all__ = ["class_to_dict", "differences", "instantiate", "is_config_node", "set_dotted", "update_class_from_dict"]
+__all__ = ["class_to_dict", "differences", "instantiate", "is_config_node", "set_dotted"]
 
 T = TypeVar("T")
 
@@ -125,60 +125,6 @@ def class_to_dict(obj: Any) -> dict[str, Any]:
     if not is_config_node(obj):
         raise TypeError(f"class_to_dict expects a config class or instance, got {type(obj).__name__}: {obj!r}")
     return {name: _to_plain(getattr(obj, name)) for name in _public_names(obj)}
-
-
-def update_class_from_dict(obj: Any, d: dict[str, Any], _prefix: str = "") -> None:
-    """Recursively overwrites settings of a config class or instance from a (nested) dict, in place.
-
-    A dict value given for a nested group updates that group field by field; any other value replaces the setting
-    wholesale (so a dict-valued setting such as ``stiffness = {"joint": 20.0}`` is replaced, not merged).
-
-    Prefer calling this on an object made by :func:`instantiate`. Shared classes are never modified through
-    another object: when ``obj`` is a class and a nested group is inherited from a base class, the group is first
-    replaced on ``obj`` by a fresh subclass of the inherited one; when ``obj`` is an instance whose group is still a
-    class, the group is first replaced on the instance by ``instantiate(group)``.
-
-    Args:
-        obj: A config class or config instance to modify.
-        d: Mapping from setting names to new values; nested dicts address nested groups.
-        _prefix: Dotted path of ``obj`` used in error messages (internal).
-
-    Raises:
-        KeyError: If a key does not name an existing public setting; the message gives the full dotted path.
-        TypeError: If ``obj`` is not a config node, ``d`` is not a dict, or a non-dict / non-node value is given for
-            a nested group.
-    """
-    where = _prefix or "<root>"
-    if not is_config_node(obj):
-        raise TypeError(f"update_class_from_dict: '{where}' is not a config class or instance ({type(obj).__name__})")
-    if not isinstance(d, dict):
-        raise TypeError(f"update_class_from_dict: value for '{where}' must be a dict, got {type(d).__name__}")
-    valid = _public_names(obj)
-    for key, value in d.items():
-        path = f"{_prefix}.{key}" if _prefix else str(key)
-        if not isinstance(key, str) or key not in valid:
-            raise _unknown_key(path, str(key), valid)
-        current = getattr(obj, key)
-        if is_config_node(current):
-            if isinstance(value, dict):
-                if isinstance(current, type) and not isinstance(obj, type):
-                    # Group still a class on an instance: give the instance its own copy instead of editing the class.
-                    current = instantiate(current)
-                    setattr(obj, key, current)
-                elif isinstance(current, type) and key not in vars(obj):
-                    # Inherited group on a class: detach it so the base class is not modified.
-                    current = type(current.__name__, (current,), {"__module__": current.__module__})
-                    current.__qualname__ = f"{obj.__qualname__}.{key}"
-                    setattr(obj, key, current)
-                update_class_from_dict(current, value, _prefix=path)
-            elif is_config_node(value):
-                setattr(obj, key, value)
-            else:
-                raise TypeError(
-                    f"config key '{path}' is a group; expected a dict of its fields, got {type(value).__name__}"
-                )
-        else:
-            setattr(obj, key, value)
 
 
 def _materialize(value: Any, memo: dict[int, Any]) -> Any:
