@@ -14,7 +14,10 @@ import torch
 import warp as wp
 from mujoco_warp._src.types import OverflowType
 
+from legged_traverse.sim.warp_init import init_warp
+
 wp.config.log_level = 30  # WARNING: kernel load/compile chatter would hide the training log
+init_warp()
 
 # Overflows that mean the simulation silently lost constraints or contacts. Solver iteration limits are not in
 # this set: reaching them is normal with few iterations and does not corrupt the state.
