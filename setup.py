@@ -15,6 +15,7 @@ setup(
         "rsl-rl-lib>=5.5,<5.6",
         "tensordict>=0.10",
         "trimesh>=4.0",
+        "scipy>=1.10",  # trimesh builds vertex normals with scipy.sparse; without it every mesh logs a traceback
         "numpy>=1.26",
         "tensorboard>=2.14",
         "onnx>=1.16",

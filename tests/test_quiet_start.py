@@ -1,4 +1,4 @@
-"""Normal use prints no alarming noise: Warp's no-GPU warning is rewritten, trimesh builds normals without tracebacks."""
+"""Normal use prints no alarming noise: the no-GPU warning is rewritten, trimesh builds normals without tracebacks."""
 
 from __future__ import annotations
 

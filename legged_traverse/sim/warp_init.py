@@ -24,7 +24,7 @@ def rewrite_init_output(text: str) -> list[str]:
 
 
 def init_warp() -> None:
-    """Initialises Warp (a second call does nothing, as ``wp.init`` does) with its native stderr output rewritten by :func:`rewrite_init_output`."""
+    """Initialises Warp (again: a no-op), its native stderr output rewritten by :func:`rewrite_init_output`."""
     sys.stderr.flush()
     with tempfile.TemporaryFile() as caught:
         saved = os.dup(2)
