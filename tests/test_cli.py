@@ -21,6 +21,7 @@ import torch
 
 import legged_traverse.envs  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
+from legged_traverse.sim.warp_init import CPU_NOTE
 from legged_traverse.utils.cli import USER_ERROR_CLASSES, one_line_errors
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import checkpoints, list_runs
@@ -29,8 +30,8 @@ from rsl_ext.runners.on_policy_runner import CheckpointError
 REPO = Path(__file__).resolve().parents[1]
 TASK = "go2_flat"
 RUN_DIR_RE = re.compile(r"^\d{4}-\d{2}-\d{2}_\d{2}-\d{2}-\d{2}_ci$")
-# Printed to stderr by Warp's native library on machines without a CUDA driver; not part of the CLI's output.
-ENV_STDERR_NOISE = ("Warp CUDA warning:",)
+# The one line a CPU machine prints when Warp starts (sim/warp_init.py); not part of the CLI's error output.
+ENV_STDERR_NOISE = (CPU_NOTE,)
 
 
 def _popen(script: str, *args: str, logs_root: Path) -> subprocess.Popen:

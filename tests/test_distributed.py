@@ -12,6 +12,8 @@ from pathlib import Path
 
 import torch
 
+from legged_traverse.sim.warp_init import CPU_NOTE
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -98,5 +100,5 @@ def test_distributed_flag_without_torchrun_is_a_clear_error(tmp_path):
         timeout=300,
     )
     assert out.returncode != 0
-    lines = [ln for ln in out.stderr.splitlines() if ln.strip() and not ln.startswith("Warp CUDA warning")]
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip() and not ln.startswith(CPU_NOTE)]
     assert len(lines) == 1 and lines[0].startswith("error:") and "torchrun" in lines[0]
