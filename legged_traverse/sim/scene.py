@@ -68,8 +68,11 @@ def _add_contact_sensor(spec: mujoco.MjSpec, name: str, link: str, reftype, refn
 
 
 def _add_obstacle_slots(spec: mujoco.MjSpec, num_slots: int) -> None:
-    """Box geoms on one mocap body. Per-world ``geom_pos``/``geom_size`` (with ``geom_rbound``/``geom_aabb``) then
-    give every world its own obstacle; geoms on the world body would ignore a per-world ``geom_pos``."""
+    """Add ``num_slots`` obstacle box geoms on one mocap body, parked below the floor.
+
+    Per-world ``geom_pos``/``geom_size`` (with ``geom_rbound``/``geom_aabb``) then give every world its own obstacle;
+    geoms on the world body would ignore a per-world ``geom_pos``.
+    """
     body = spec.worldbody.add_body()
     body.name = OBSTACLE_BODY
     body.mocap = True
@@ -92,8 +95,10 @@ def build_scene(
     ls_iterations: int,
     obstacle_slots: int = 0,
 ) -> Scene:
-    """Compile robot + flat floor + one ``link``–``floor`` net-force contact sensor per link, and, with
-    ``obstacle_slots`` > 0, a mocap body of obstacle slot boxes with one ``link``–``obstacles`` sensor per link.
+    """Compile robot + flat floor + one ``link``–``floor`` net-force contact sensor per link.
+
+    With ``obstacle_slots`` > 0 the scene also gets a mocap body of obstacle slot boxes and one
+    ``link``–``obstacles`` sensor per link.
 
     Args:
         robot_xml: Path of the robot MJCF.
@@ -102,6 +107,13 @@ def build_scene(
         solver_iterations: Constraint solver iterations.
         ls_iterations: Line-search iterations.
         obstacle_slots: Number of obstacle box slots (0: flat ground only).
+
+    Returns:
+        The compiled scene with its contact sensor and slot bookkeeping.
+
+    Raises:
+        FileNotFoundError: ``robot_xml`` does not exist.
+        KeyError: A name in ``link_bodies`` is not a body of the robot model.
     """
     if not os.path.isfile(robot_xml):
         raise FileNotFoundError(f"robot model not found: {robot_xml}")

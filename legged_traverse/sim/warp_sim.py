@@ -214,13 +214,21 @@ class WarpSim:
         return self.data_view("overflow") & int(_FATAL_OVERFLOWS)
 
     def clear_overflow(self) -> None:
+        """Reset every world's overflow bitmask (fatal and counted flags alike)."""
         self.data_view("overflow").zero_()
 
     def check_overflow(self) -> torch.Tensor:
         """Raise :class:`SimOverflowError` naming the buffer that overflowed (reads device memory: call rarely).
 
-        Returns the number of worlds in which EPA dropped a contact since the last call (see ``_COUNTED_OVERFLOWS``),
-        and clears that flag."""
+        Clears the counted (non-fatal) flag it reports.
+
+        Returns:
+            0-d tensor: the number of worlds in which EPA dropped a contact since the last call (see
+            ``_COUNTED_OVERFLOWS``).
+
+        Raises:
+            SimOverflowError: A fatal buffer overflow is flagged in some world.
+        """
         raw = self.data_view("overflow")
         dropped = ((raw & int(_COUNTED_OVERFLOWS)) != 0).sum()
         raw.bitwise_and_(~int(_COUNTED_OVERFLOWS))

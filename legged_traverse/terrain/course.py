@@ -89,11 +89,17 @@ class ObstacleCourse:
         return self.values[t, lv]
 
     def rebuild(self, envs: torch.Tensor) -> None:
-        """Recompute the slot geometry of ``envs`` (a boolean mask over all envs, or env ids), with a new side draw
-        for one-sided obstacles.
+        """Recompute the slot geometry of ``envs``, with a new side draw for one-sided obstacles.
 
         Every type's boxes are computed for every env (at that type's own value of each env's level) and kept by type
-        and by ``envs``: a few extra flops instead of a host sync per type, and per reset, on every step."""
+        and by ``envs``: a few extra flops instead of a host sync per type, and per reset, on every step.
+
+        Args:
+            envs: A boolean mask over all envs, or env ids.
+
+        Raises:
+            ValueError: An obstacle's ``boxes()`` returned arrays of the wrong shape.
+        """
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         n, mask = self.num_envs, env_mask(envs, self.num_envs)
@@ -117,12 +123,17 @@ class ObstacleCourse:
         self.halves.copy_(torch.where(keep, halves, self.halves))
 
     def update_levels(self, envs: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
-        """The paper's velocity-travel curriculum for finished episodes: ``envs`` (a boolean mask over all envs, with
-        ``travelled`` and ``commanded`` [m] per env; or env ids, with them per id).
+        """Apply the paper's velocity-travel curriculum to finished episodes.
 
         An env that travelled more than ``travel_fraction_up`` of its commanded distance moves one level harder,
         otherwise one level easier; envs commanded to stand keep their level. Past the hardest level an env is
         sent to a random level (legged_gym), so the hardest obstacles never absorb every env.
+
+        Args:
+            envs: A boolean mask over all envs (then ``travelled`` and ``commanded`` are per env), or env ids (then
+                they are per id).
+            travelled: Distance each episode travelled [m].
+            commanded: Distance each episode was commanded to travel [m].
         """
         if (envs.dtype != torch.bool and len(envs) == 0) or not self.cfg.curriculum:
             return
@@ -141,9 +152,12 @@ class ObstacleCourse:
         return {"names": list(self.names), "type_idx": self.type_idx.cpu(), "level": self.level.cpu()}
 
     def load_state_dict(self, state: dict) -> None:
-        """Resume the curriculum: each env gets a level drawn from the saved levels of its own obstacle type, so the
-        level distribution carries over to any number of envs and to another mix of types (types match by name).
-        Types absent from ``state`` keep their levels. Call :meth:`rebuild` afterwards."""
+        """Resume the curriculum from a :meth:`state_dict`.
+
+        Each env gets a level drawn from the saved levels of its own obstacle type, so the level distribution carries
+        over to any number of envs and to another mix of types (types match by name). Types absent from ``state``
+        keep their levels. Call :meth:`rebuild` afterwards.
+        """
         saved_type, saved_level = state["type_idx"].to(self.device), state["level"].to(self.device)
         saved_names = list(state.get("names", self.names))  # checkpoints before names were kept: same order
         for k, name in enumerate(self.names):
@@ -155,10 +169,17 @@ class ObstacleCourse:
                 self.level[mine] = pool[torch.randint(0, len(pool), (len(mine),), device=self.device)]
 
     def record_episodes(self, envs: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
-        """Fold the episodes of ``envs`` (a boolean mask over all envs, with ``finished`` and ``fell`` per env; or env
-        ids, with them per id) that ``finished`` (not the start-up reset) into each type's smoothed fall rate
-        (``fell``: ended before the time-out, by a fall or, in ``LeggedTraverse``, by leaving the lane); types with no
-        finished episode keep theirs. No host sync."""
+        """Fold the finished episodes of ``envs`` into each type's smoothed fall rate (no host sync).
+
+        Types with no finished episode keep their rate.
+
+        Args:
+            envs: A boolean mask over all envs (then ``finished`` and ``fell`` are per env), or env ids (then they
+                are per id).
+            finished: Whether the episode really finished (``False`` for the start-up reset).
+            fell: Whether the episode ended before the time-out, by a fall or, in ``LeggedTraverse``, by leaving the
+                lane.
+        """
         mask = env_mask(envs, self.num_envs)
         finished = per_env(envs, finished, self.num_envs) & mask
         fell = per_env(envs, fell, self.num_envs)

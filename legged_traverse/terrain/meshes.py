@@ -17,7 +17,7 @@ def boxes_mesh(centers: np.ndarray, halves: np.ndarray, offset=(0.0, 0.0, 0.0)) 
         offset: Translation added to every box (to lay several envs side by side).
     """
     parts = []
-    for c, h in zip(np.asarray(centers, dtype=float), np.asarray(halves, dtype=float)):
+    for c, h in zip(np.asarray(centers, dtype=float), np.asarray(halves, dtype=float), strict=True):
         if c[2] <= PARKED_CENTER[2] / 2:
             continue
         box = trimesh.creation.box(extents=2.0 * h)

@@ -8,6 +8,8 @@ from legged_traverse.terrain.obstacles.base import Obstacle, stack_boxes, vec3
 
 
 class Barrier(Obstacle):
+    """One wall beside the path, on the env's side; its difficulty is the gap left to the centre line."""
+
     name = "barrier"
     num_boxes = 1
     train_range = [0.31, 0.00]
@@ -19,6 +21,7 @@ class Barrier(Obstacle):
     height = 0.6  # [m]
 
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
+        """Place the wall on ``side``, its inner face ``value`` from the centre line (see :meth:`Obstacle.boxes`)."""
         y = side * (value + self.depth / 2)
         return stack_boxes(
             (

@@ -80,7 +80,7 @@ class Obstacle:
             raise ValueError(f"obstacle {self.name!r}: num_boxes must be at least 1")
 
     def goal_x(self, start_x: float) -> float:
-        """x the base must reach for the obstacle to count as traversed (evaluation's success criterion)."""
+        """Course x the base must reach for the obstacle to count as traversed (evaluation's success criterion)."""
         return start_x + self.length + self.pass_margin
 
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float) -> tuple[torch.Tensor, torch.Tensor]:

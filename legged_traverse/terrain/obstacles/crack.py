@@ -8,6 +8,8 @@ from legged_traverse.terrain.obstacles.base import Obstacle, stack_boxes, vec3
 
 
 class Crack(Obstacle):
+    """Two walls either side of the path; its difficulty is the free width between them."""
+
     name = "crack"
     num_boxes = 2
     train_range = [0.38, 0.28]
@@ -19,6 +21,7 @@ class Crack(Obstacle):
     height = 0.6  # [m]
 
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
+        """Place the two walls ``value`` apart, centred on the path; ``side`` is unused (see :meth:`Obstacle.boxes`)."""
         cx = start_x + self.length / 2
         half = vec3(value, self.length / 2, self.depth / 2, self.height / 2)
         off = value / 2 + self.depth / 2

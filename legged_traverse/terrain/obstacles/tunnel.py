@@ -8,6 +8,8 @@ from legged_traverse.terrain.obstacles.base import Obstacle, stack_boxes, vec3
 
 
 class Tunnel(Obstacle):
+    """A ceiling slab over the path; its difficulty is the clearance beneath it."""
+
     name = "tunnel"
     num_boxes = 1
     train_range = [0.40, 0.25]
@@ -19,6 +21,7 @@ class Tunnel(Obstacle):
     thickness = 0.2  # [m] of the ceiling slab
 
     def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
+        """Place the ceiling's underside ``value`` above the ground; ``side`` is unused (see :meth:`Obstacle.boxes`)."""
         t = self.thickness
         return stack_boxes(
             (
