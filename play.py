@@ -1,6 +1,7 @@
 """legged_gym-style entry point: ``python play.py --task=go2_flat --load_run RUN``.
 
-Runs ``legged_traverse.scripts.play``."""
+Runs ``legged_traverse.scripts.play``.
+"""
 
 import runpy
 

@@ -1,3 +1,5 @@
+"""Package metadata of legged_traverse (with rsl_ext), for ``pip install -e .``."""
+
 from setuptools import find_packages, setup
 
 setup(

@@ -1,6 +1,7 @@
 """legged_gym-style entry point: ``python train.py --task=go2_flat``.
 
-Runs ``legged_traverse.scripts.train``."""
+Runs ``legged_traverse.scripts.train``.
+"""
 
 import runpy
 

@@ -6,8 +6,11 @@ import torch
 
 
 class FirstEpisodes:
-    """How each env's first episode ends, booked step by step: it passed its obstacle's goal line, or it fell
-    (a termination contact, a tilt, or leaving the lane) before the time-out."""
+    """How each env's first episode ends, booked step by step.
+
+    An episode either passed its obstacle's goal line, or fell (a termination contact, a tilt, or leaving the lane)
+    before the time-out.
+    """
 
     def __init__(self, env) -> None:
         self.env = env
@@ -18,8 +21,16 @@ class FirstEpisodes:
         self.left_lane = torch.zeros_like(self.alive)
 
     def update(self, dones: torch.Tensor, extras: dict) -> torch.Tensor:
-        """Book one step; returns ``alive``: the envs whose state is still their first episode's (after a done it is
-        the next episode's start)."""
+        """Book one step of every env.
+
+        Args:
+            dones: Which envs ended an episode this step.
+            extras: The step's extras; ``extras["time_outs"]`` marks the dones that were time-outs.
+
+        Returns:
+            ``alive``: the envs whose state is still their first episode's (after a done it is the next episode's
+            start).
+        """
         env = self.env
         live = self.alive & ~dones
         self.passed |= live & (env.base_pos[:, 0] >= env.course.goal_x)

@@ -6,8 +6,10 @@ import torch
 
 
 def policy_steps(env, policy, steps: int):
-    """Step ``env`` under ``policy`` ``steps`` times, yielding ``(t, rewards, dones, extras)`` after each step; a
-    recurrent policy's memory resets with its env. Iterate it under ``torch.inference_mode()``."""
+    """Step ``env`` under ``policy`` ``steps`` times, yielding ``(t, rewards, dones, extras)`` after each step.
+
+    A recurrent policy's memory resets with its env. Iterate it under ``torch.inference_mode()``.
+    """
     obs = env.get_observations()
     recurrent = getattr(policy, "is_recurrent", False)
     if recurrent:

@@ -58,7 +58,8 @@ def hold_commands(env, speeds: list[float]) -> torch.Tensor:
 
     The commands stay put for the first episode only if ``commands.resampling_time`` is beyond it (as
     ``evaluation_cfgs`` sets it). The observation of the first step was computed before: it still holds the command
-    drawn at the reset, one step (well inside the settle time)."""
+    drawn at the reset, one step (well inside the settle time).
+    """
     index = torch.arange(env.num_envs, device=env.device) % len(speeds)
     env.commands[:] = 0.0
     env.commands[:, 0] = torch.tensor(speeds, device=env.device, dtype=env.commands.dtype)[index]

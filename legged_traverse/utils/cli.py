@@ -35,6 +35,7 @@ def user_error_types() -> tuple[type[BaseException], ...]:
 
 
 def base_parser(description: str) -> argparse.ArgumentParser:
+    """Return a parser with the arguments train.py and play.py share (legged_gym's names, plus ``--set``)."""
     p = argparse.ArgumentParser(description=description)
     p.add_argument("--task", default="go2_flat", help="registered task name")
     p.add_argument("--num_envs", type=int, default=None, help="number of parallel envs (default: the task's)")
@@ -80,6 +81,11 @@ def parse_setting(text: str) -> tuple[str, str, object]:
 
 
 def default_device(requested: str | None) -> str:
+    """Return ``requested``, or ``cuda:0`` when torch sees a CUDA device and ``cpu`` otherwise.
+
+    Raises:
+        ValueError: A CUDA device is requested but torch sees none.
+    """
     if requested:
         if requested.startswith("cuda") and not torch.cuda.is_available():
             raise ValueError(f"--device {requested}: torch sees no CUDA device on this machine; use --device cpu")
@@ -120,6 +126,7 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
 
 
 def seed_everything(seed: int) -> None:
+    """Seed Python's, NumPy's and torch's random generators with ``seed``."""
     random.seed(seed)
     np.random.seed(seed)
     torch.manual_seed(seed)
@@ -128,7 +135,8 @@ def seed_everything(seed: int) -> None:
 def one_line_errors(main):
     """Run ``main``; a user error becomes ``error: <message>`` on stderr and exit status 1.
 
-    Set ``LEGGED_TRAVERSE_TRACEBACK=1`` to see the full traceback instead."""
+    Set ``LEGGED_TRAVERSE_TRACEBACK=1`` to see the full traceback instead.
+    """
 
     @functools.wraps(main)
     def wrapper(*a, **kw):

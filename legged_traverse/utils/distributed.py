@@ -10,16 +10,26 @@ import torch
 
 @dataclass(frozen=True)
 class RankInfo:
+    """This process's place among the torchrun processes.
+
+    Attributes:
+        world_size: Number of processes (1 without torchrun).
+        rank: Global rank of this process.
+        local_rank: Rank on this host, which picks the GPU.
+    """
+
     world_size: int
     rank: int
     local_rank: int
 
     @property
     def is_main(self) -> bool:
+        """Whether this is rank 0, the process that logs and saves."""
         return self.rank == 0
 
     @property
     def distributed(self) -> bool:
+        """Whether more than one process takes part."""
         return self.world_size > 1
 
 
@@ -47,5 +57,6 @@ def rank_device(info: RankInfo, requested: str | None) -> str | None:
 
 
 def shutdown() -> None:
+    """Destroy the default process group, if one was initialised."""
     if torch.distributed.is_available() and torch.distributed.is_initialized():
         torch.distributed.destroy_process_group()

@@ -1,5 +1,6 @@
-"""Host syncs: a CPU-side counter of the torch calls that make the host wait for the device, and the env selector
-that keeps resets free of them.
+"""Host syncs: counting the torch calls that make the host wait for the device, and avoiding them in resets.
+
+This module holds a CPU-side counter of those calls and the env selector that keeps resets free of them.
 
 On CUDA, reading a device value on the host (``.item()``, ``bool(t)``, ``if t:``, ``.tolist()``, ``.cpu()``), or any
 op whose output shape depends on device data (``nonzero``, boolean-mask indexing ``x[mask]``, ``torch.unique``,
@@ -118,8 +119,17 @@ def env_mask(envs: torch.Tensor, num_envs: int) -> torch.Tensor:
 
 
 def per_env(envs: torch.Tensor, values: torch.Tensor, num_envs: int) -> torch.Tensor:
-    """Values given per selected env (``envs`` ids, shape (k, ...)) spread to all envs (shape (num_envs, ...), zeros
-    elsewhere); values given with a mask are already per env and returned as they are."""
+    """Spread values given per selected env to all envs.
+
+    Args:
+        envs: Env ids (then ``values`` has shape (k, ...)) or a boolean mask over all envs (then ``values`` is
+            already per env and returned as it is).
+        values: The values, per id or per env.
+        num_envs: Total number of envs.
+
+    Returns:
+        Values of shape (num_envs, ...), zeros at envs not selected.
+    """
     if envs.dtype == torch.bool:
         return values
     full = torch.zeros((num_envs, *values.shape[1:]), dtype=values.dtype, device=values.device)

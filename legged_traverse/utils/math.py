@@ -176,7 +176,9 @@ def projected_gravity(q: torch.Tensor) -> torch.Tensor:
 
 
 def roll_from_gravity(gravity: torch.Tensor) -> torch.Tensor:
-    """Base roll [rad] from the gravity direction in the base frame (:func:`projected_gravity`): ``atan2(-g_y, -g_z)``,
-    positive for the left side up. Shape: (..., 3) -> (...)."""
+    """Base roll [rad] from the gravity direction in the base frame (:func:`projected_gravity`).
+
+    ``atan2(-g_y, -g_z)``, positive for the left side up. Shape: (..., 3) -> (...).
+    """
     _check_last_dim(gravity, 3, "gravity")
     return torch.atan2(-gravity[..., 1], -gravity[..., 2])

@@ -20,6 +20,16 @@ def rerun_recorder(path: str, env, num_envs: int):
 
 
 def make_runner(env, train_cfg, log_dir: str | None, device: str):
+    """Build the runner ``train_cfg`` names on ``env``, with the config's wall-clock limit.
+
+    Runners that record rollouts (``recorder_factory``) get :func:`rerun_recorder`.
+
+    Args:
+        env: The env to train or play on.
+        train_cfg: A nested train-config instance.
+        log_dir: Where the runner logs and saves (``None``: nowhere, as on ranks other than 0 or when evaluating).
+        device: Torch device of the runner.
+    """
     runner = runner_class(train_cfg)(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
     if hasattr(runner, "recorder_factory"):
         runner.recorder_factory = rerun_recorder

@@ -10,6 +10,8 @@ _MODEL_RE = re.compile(r"^model_(\d+)\.pt$")
 
 
 class RunNotFoundError(FileNotFoundError):
+    """A run, checkpoint or teacher that is not on disk; its message is the one line to show the user."""
+
     def __str__(self) -> str:
         return str(self.args[0])
 
@@ -17,7 +19,8 @@ class RunNotFoundError(FileNotFoundError):
 def new_run_dir(logs_root: str, experiment: str, run_name: str = "") -> str:
     """Create and return a fresh run directory (ISO time first, so names sort by time across months and years).
 
-    Two runs started in the same second get distinct folders (``…_2``, ``…_3``)."""
+    Two runs started in the same second get distinct folders (``…_2``, ``…_3``).
+    """
     stamp = datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     name = f"{stamp}_{run_name}" if run_name else stamp
     path, k = os.path.join(logs_root, experiment, name), 1
@@ -47,6 +50,8 @@ def resolve_checkpoint(logs_root: str, experiment: str, load_run: str | int = -1
     """Path of the checkpoint to load.
 
     Args:
+        logs_root: The folder that holds ``<experiment>/`` run folders.
+        experiment: Experiment name (a folder under ``logs_root``).
         load_run: Run folder name, an absolute/relative path to a run folder, or -1 for the latest run.
         checkpoint: Iteration, or -1 for the latest checkpoint of the run.
 
@@ -76,9 +81,18 @@ def resolve_checkpoint(logs_root: str, experiment: str, load_run: str | int = -1
 
 
 def resolve_teacher(logs_root: str, resources_dir: str, teacher_run: str, teacher_experiment: str) -> str:
-    """The teacher checkpoint for a student run: a ``.pt`` file, a run folder (path or name under
-    ``logs/<teacher_experiment>/``, latest checkpoint), or "" for the shipped teacher in
-    ``resources/policies/<teacher_experiment>_teacher/``."""
+    """Path of the teacher checkpoint for a student run.
+
+    Args:
+        logs_root: The folder that holds ``<experiment>/`` run folders.
+        resources_dir: The folder that holds ``policies/`` (the shipped checkpoints).
+        teacher_run: A ``.pt`` file, a run folder (path or name under ``logs/<teacher_experiment>/``, latest
+            checkpoint), or "" for the shipped teacher in ``resources/policies/<teacher_experiment>_teacher/``.
+        teacher_experiment: Experiment name of the teacher's task.
+
+    Raises:
+        RunNotFoundError: with a one-line message naming what is missing.
+    """
     if teacher_run.endswith(".pt"):
         if not os.path.isfile(teacher_run):
             raise RunNotFoundError(f"teacher checkpoint not found: {teacher_run}")

@@ -19,8 +19,10 @@ _CLI_ONLY = (
 
 
 def to_rsl_rl_dict(train_cfg) -> dict:
-    """Flatten ``runner`` and attach ``algorithm`` / ``actor`` / ``critic`` (a fresh dict each call:
-    rsl-rl pops ``class_name`` from its sub-dicts)."""
+    """Flatten ``runner`` and attach ``algorithm`` / ``actor`` / ``critic`` (and ``student`` / ``teacher``).
+
+    Returns a fresh dict each call: rsl-rl pops ``class_name`` from its sub-dicts.
+    """
     d = class_to_dict(train_cfg)
     runner = {k: v for k, v in d["runner"].items() if k not in _CLI_ONLY}
     for group in ("algorithm", "actor", "critic", "student", "teacher"):
