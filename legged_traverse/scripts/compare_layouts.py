@@ -78,6 +78,17 @@ def _stand(sim: WarpSim, m: mujoco.MjModel, xy: torch.Tensor | None) -> None:
 
 
 def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
+    """Time ``steps`` physics steps of ``num_envs`` standing robots in the slots layout and in the grid layout.
+
+    Args:
+        num_envs: Number of worlds.
+        levels: Difficulty levels per obstacle type in the grid layout.
+        steps: Physics steps to time per layout.
+        device: Torch device.
+
+    Returns:
+        The physics steps per second and geoms per world of each layout, with the device and card.
+    """
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     out = {
         "num_envs": num_envs,
@@ -119,6 +130,7 @@ def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), compare the two layouts and print the result as JSON."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--num_envs", type=int, default=4096)
     p.add_argument("--levels", type=int, default=10)

@@ -20,6 +20,15 @@ from legged_traverse.utils.io import save_yaml_or_json
 
 
 def play(args) -> dict:
+    """Load a checkpoint, export it (TorchScript, ONNX and ``policy.json``) and roll it out.
+
+    Args:
+        args: Parsed :func:`~legged_traverse.utils.cli.base_parser` arguments plus ``--steps`` and ``--rerun``;
+            ``num_envs`` defaults to 16.
+
+    Returns:
+        The rollout summary (also printed as JSON), with the checkpoint path and any recording.
+    """
     env_cfg, train_cfg = task_registry.make_cfgs(args.task)
     if args.num_envs is None:
         args.num_envs = 16
@@ -50,6 +59,7 @@ def play(args) -> dict:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``) and :func:`play`."""
     p = base_parser("Play and export a trained legged_traverse policy.")
     p.add_argument("--steps", type=int, default=250, help="env steps to roll out")
     p.add_argument("--rerun", action="store_true", help="write a rerun .rrd recording of a few envs")

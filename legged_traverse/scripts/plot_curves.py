@@ -29,7 +29,7 @@ def plot(run_dir: str, out_png: str, tags=DEFAULT_TAGS, title: str = "") -> dict
     fig, axes = plt.subplots(1, len(present), figsize=(5 * len(present), 3.6))
     axes = [axes] if len(present) == 1 else axes
     last = {}
-    for ax, tag in zip(axes, present):
+    for ax, tag in zip(axes, present, strict=True):
         ev = ea.Scalars(tag)
         ax.plot([e.step for e in ev], [e.value for e in ev])
         ax.set_xlabel("PPO iteration")
@@ -45,6 +45,7 @@ def plot(run_dir: str, out_png: str, tags=DEFAULT_TAGS, title: str = "") -> dict
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), plot the run's curves and print each tag's last value."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("run_dir")
     p.add_argument("out_png")

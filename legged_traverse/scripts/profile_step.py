@@ -1,4 +1,5 @@
-"""Where the time of an env step and of a PPO iteration goes:
+"""Where the time of an env step and of a PPO iteration goes.
+
 ``python -m legged_traverse.scripts.profile_step --task go2_traverse --num_envs 4096``.
 
 Per env step (random actions): physics; physics state read (with the collision labels); state update; events;
@@ -82,6 +83,7 @@ class SectionTimer:
 
     @contextlib.contextmanager
     def section(self, name: str) -> Iterator[None]:
+        """Time the ``with`` block as section ``name``, nested in the section open around it."""
         record = [name, self._now(), None, self.stack[-1] if self.stack else None]
         self.stack.append(len(self.records))
         self.records.append(record)
@@ -104,6 +106,7 @@ class SectionTimer:
         self._undo.append((owner, method, original, had_own))
 
     def unwrap(self) -> None:
+        """Restore every method :meth:`wrap` replaced, newest first."""
         for owner, method, original, had_own in reversed(self._undo):
             if had_own:
                 setattr(owner, method, original)
@@ -112,6 +115,7 @@ class SectionTimer:
         self._undo.clear()
 
     def reset(self) -> None:
+        """Drop the recorded sections (the wrapped methods stay wrapped)."""
         self.records.clear()
 
     def summary(self, per: int) -> dict[str, dict[str, float]]:
@@ -147,6 +151,19 @@ def _sync(device: torch.device) -> None:
 
 
 def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) -> dict:
+    """Profile ``steps`` env steps under random actions and ``iterations`` PPO iterations of ``task``.
+
+    Args:
+        task: Registered task name.
+        num_envs: Number of envs.
+        device: Torch device.
+        steps: Timed env steps (and steps of the host-sync count).
+        iterations: Timed PPO iterations.
+
+    Returns:
+        Wall times, per-section times (see :meth:`SectionTimer.summary`) and host-sync counts, per env step and per
+        PPO iteration.
+    """
     env_cfg, train_cfg = task_registry.make_cfgs(task)
     env_cfg.env.num_envs = num_envs
     seed_everything(0)
@@ -235,6 +252,7 @@ def markdown(result: dict) -> str:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), profile, and print JSON or (``--format md``) markdown."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_traverse")
     p.add_argument("--num_envs", type=int, default=4096)

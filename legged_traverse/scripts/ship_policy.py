@@ -39,6 +39,7 @@ def ship(checkpoint: str, dest: str) -> str:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), :func:`ship` the checkpoint and print where it went."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("checkpoint")
     p.add_argument("dest")

@@ -38,7 +38,10 @@ def build_showcase(task: str, levels: list[int], test_ranges: bool, device: str 
     course.rebuild(ids)
     env._write_slot_geometry(ids)
     values = course.difficulty()
-    info = [(course.names[int(t)], int(lv), float(v)) for t, lv, v in zip(course.type_idx, course.level, values)]
+    info = [
+        (course.names[int(t)], int(lv), float(v))
+        for t, lv, v in zip(course.type_idx, course.level, values, strict=True)
+    ]
     return env, info
 
 
@@ -87,6 +90,7 @@ def render_png(env, info, path: str) -> None:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), stand the robots, then write the recording, mesh or picture asked for."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_traverse")
     p.add_argument("--levels", type=int, nargs="+", default=[0, 5, 9], help="curriculum levels to show")

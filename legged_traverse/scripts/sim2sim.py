@@ -26,8 +26,18 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 
 def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
-    """Robot + floor + static obstacle boxes; the PD law and solver settings from the metadata. Returns model, qpos
-    and qvel indices."""
+    """Build robot + floor + static obstacle boxes, with the PD law and solver settings from the metadata.
+
+    Args:
+        meta: The exported ``policy.json``.
+        boxes: ``(center, half_size)`` pairs of the obstacle boxes.
+
+    Returns:
+        The model, and the qpos and qvel indices of the policy's joints (in the policy's order).
+
+    Raises:
+        ValueError: The model's actuated joints are not in the policy's joint order.
+    """
     spec = mujoco.MjSpec.from_file(os.path.join(ROOT, meta["robot_xml"]))
     spec.option.timestep = meta["sim_dt"]
     floor = spec.worldbody.add_geom()
@@ -74,6 +84,20 @@ class Controller:
             )
 
     def observe(self, d: mujoco.MjData, qadr, dadr, command: np.ndarray) -> np.ndarray:
+        """Build the policy's observation from MuJoCo's state, scaled and clipped as the metadata says.
+
+        Args:
+            d: The MuJoCo data.
+            qadr: qpos indices of the policy's joints.
+            dadr: qvel indices of the policy's joints.
+            command: ``(vx, vy, wz)`` command, unscaled.
+
+        Returns:
+            The observation, shape (1, dim).
+
+        Raises:
+            ValueError: The policy observes a term that only the simulator has.
+        """
         quat = d.qpos[3:7]
         inv = np.zeros(4)
         mujoco.mju_negQuat(inv, quat)
@@ -96,6 +120,7 @@ class Controller:
         return np.clip(np.concatenate(parts), -ob["clip"], ob["clip"]).astype(np.float32)[None]
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        """Run the policy on ``obs`` (carrying a recurrent policy's history and memory); returns the clipped actions."""
         if self.h is None:
             out = self.sess.run(None, {"obs": obs})[0]
         else:
@@ -108,6 +133,21 @@ class Controller:
 
 
 def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: float, seconds: float) -> dict:
+    """Run one episode of the exported policy in plain MuJoCo, walking forward at ``speed`` holding heading 0.
+
+    The episode ends at ``seconds``, at a fall (non-finite state or a tilt past 60 degrees) or on leaving the lane.
+
+    Args:
+        onnx_path: The exported ``policy.onnx``.
+        meta: Its ``policy.json``.
+        boxes: ``(center, half_size)`` pairs of the obstacle boxes.
+        goal_x: x the base must reach to pass.
+        speed: Forward command [m/s].
+        seconds: Episode length [s].
+
+    Returns:
+        ``passed``, ``max_x``, ``goal_x``, ``fell`` and ``left_lane``.
+    """
     m, qadr, dadr = build_model(meta, boxes)
     d = mujoco.MjData(m)
     d.qpos[0:3] = meta["init_base_pos"]
@@ -144,6 +184,11 @@ def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: f
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default: ``sys.argv``), run one episode per obstacle case and print the verdicts.
+
+    Returns:
+        The exit status: 0, or 1 after printing a one-line error.
+    """
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--policy", required=True, help="exported policy.onnx (policy.json must lie beside it)")
     p.add_argument("--obstacle", default="all", help="an obstacle type, 'all', or 'none' for flat ground")

@@ -1,5 +1,6 @@
-"""What a policy does at one obstacle: ``python -m legged_traverse.scripts.trace_obstacle --load_run RUN
---obstacle highland --value 0.22``.
+"""What a policy does at one obstacle.
+
+``python -m legged_traverse.scripts.trace_obstacle --load_run RUN --obstacle highland --value 0.22``.
 
 Every env gets the same obstacle at the same value (e.g. a 0.22 m step), a forward command of ``--speed`` m/s, no
 noise and no pushes, and one episode of ``--episode_s`` seconds, as in ``evaluate``. Prints JSON lines:
@@ -79,6 +80,7 @@ def one_obstacle(name: str, value: float):
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), trace the policy at the obstacle and print the JSON lines."""
     p = base_parser("What a policy does at one obstacle type and value.")
     p.add_argument("--obstacle", required=True, help="obstacle type, e.g. highland")
     p.add_argument("--value", type=float, required=True, help="its difficulty value, e.g. the step height [m]")

@@ -104,6 +104,7 @@ def warn_config_drift(run_dir: str, env_cfg, train_cfg) -> None:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``) and :func:`train`."""
     p = base_parser("Train a legged_traverse task with rsl-rl-lib.")
     p.add_argument("--teacher_run", default=None, help="student tasks: teacher run folder/name or .pt file")
     p.add_argument(
