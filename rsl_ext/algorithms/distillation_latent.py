@@ -1,6 +1,7 @@
-"""rsl-rl's Distillation (the student acts, the teacher labels: DAgger; truncated BPTT for a recurrent student),
-with the imagination loss ||p̂_t − p_t||² added to the L2 action imitation.
+"""rsl-rl's Distillation with the imagination loss ||p̂_t − p_t||² added to the L2 action imitation.
 
+In rsl-rl's Distillation the student acts and the teacher labels (DAgger), with truncated BPTT for a recurrent
+student.
 ``Distillation.update`` computes ``loss_fn(student_actions, teacher_actions)`` right after the student's forward
 pass on each step's batch; the loss function here adds ``latent_coef`` times the squared error between the
 student's imagined collision-domain latent (``student.aux["domain_estimate"]``) and the teacher's encoding of the
@@ -41,6 +42,7 @@ class DistillationLatent(Distillation):
         return loss + self.latent_coef * latent
 
     def update(self) -> dict[str, float]:
+        """Run rsl-rl's distillation update; with the latent loss on, also report its mean as ``latent``."""
         self._latent_sum, self._latent_count = 0.0, 0
         out = super().update()
         if self._latent_count:

@@ -1,5 +1,7 @@
-"""PPO plus the teacher's supervised losses: BCE for the collision estimator, MSE for the velocity estimator, and
-ROA (regularized online adaptation) for the privileged estimator.
+"""PPO plus the teacher's supervised losses for its estimators.
+
+The losses are BCE for the collision estimator, MSE for the velocity estimator, and ROA (regularized online
+adaptation) for the privileged estimator.
 
 rsl-rl's ``PPO.update`` has no hook for extra losses, so by default the auxiliary losses get their own pass over the
 same rollout (before PPO's pass, which clears the storage) with their own optimizer. With ``aux_cfg["fused"]`` they
@@ -73,6 +75,11 @@ class PPOAux(PPO):
         )
 
     def update(self) -> dict[str, float]:
+        """Run PPO's update with the auxiliary losses (a pass of their own, or fused into PPO's; skipped when all off).
+
+        Returns:
+            PPO's mean losses and the mean auxiliary losses.
+        """
         if not self._active(self.update_count):
             aux, loss = {}, super().update()
         elif self.aux_cfg["fused"]:
@@ -147,8 +154,12 @@ class PPOAux(PPO):
         return {k: v / max(count, 1) for k, v in sums.items()}
 
     def estimator_metrics(self) -> dict[str, torch.Tensor]:
-        """Per-link precision and recall (threshold 0.5), velocity RMSE per axis [label units], mean ROA gap
-        ||ê − e||, from the last auxiliary pass. Empty before the first pass."""
+        """Estimator quality from the last auxiliary pass (empty before the first pass).
+
+        Returns:
+            Per-link precision, recall (threshold 0.5) and positive count of the collision estimator, velocity RMSE
+            per axis [label units], and the mean ROA gap ||ê − e||.
+        """
         s = self.estimator_stats
         if not s:
             return {}
@@ -164,12 +175,14 @@ class PPOAux(PPO):
 
     # ------------------------------------------------------------------ rollout
     def process_env_step(self, obs, rewards: torch.Tensor, dones: torch.Tensor, extras: dict) -> None:
+        """Store the step as rsl-rl's PPO does, with the rewards scaled first when reward normalisation is on."""
         if self.reward_scaler is not None:
             rewards = self.reward_scaler(rewards, dones)
         super().process_env_step(obs, rewards, dones, extras)
 
     # ------------------------------------------------------------------ checkpoints
     def save(self) -> dict:
+        """Return rsl-rl's saved state plus the auxiliary optimizer, the update counter and the reward scaler."""
         saved = super().save()
         saved["aux_optimizer_state_dict"] = self.aux_optimizer.state_dict()
         saved["aux_update_count"] = self.update_count
@@ -178,9 +191,15 @@ class PPOAux(PPO):
         return saved
 
     def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
-        """rsl-rl's load plus this class's state. ``afresh`` lists what the checkpoint did not hold (a checkpoint from
-        before these keys, or a shipped one without optimizer state); the update counter then continues from the
-        checkpoint's iteration, what it would have been had every earlier chunk kept it."""
+        """Run rsl-rl's load, then restore this class's state.
+
+        ``afresh`` lists what the checkpoint did not hold (a checkpoint from before these keys, or a shipped one
+        without optimizer state); the update counter then continues from the checkpoint's iteration, what it would
+        have been had every earlier chunk kept it.
+
+        Returns:
+            rsl-rl's answer: whether the checkpoint's iteration is resumed.
+        """
         resumed = super().load(loaded_dict, load_cfg, strict)
         self.afresh: list[str] = []
         with_optimizer = load_cfg is None or load_cfg.get("optimizer")
@@ -210,8 +229,9 @@ def _accumulate(sums: dict[str, float], stats: dict[str, torch.Tensor], losses: 
 
 
 class _FusedAux:
-    """While active (a ``with`` block around ``PPO.update``), adds the auxiliary loss to PPO's loss, from PPO's own
-    actor forward pass, without copying ``PPO.update``.
+    """Adds the auxiliary loss to PPO's loss while active (a ``with`` block around ``PPO.update``).
+
+    The loss comes from PPO's own actor forward pass, without copying ``PPO.update``.
 
     Two hooks, both removed on exit: a forward hook on the actor computes the auxiliary loss of each mini-batch from
     ``actor.aux`` of that very forward (and the labels in its observations); PPO's optimizer's ``zero_grad``, which

@@ -1,5 +1,7 @@
-"""Reward normalisation (Table V: "Reward Normalization: yes"): each reward is divided by a running standard deviation
-of the discounted return, so the value targets keep a scale of about one whatever the reward terms' weights.
+"""Reward normalisation (Table V: "Reward Normalization: yes") by the running spread of the discounted return.
+
+Each reward is divided by a running standard deviation of the discounted return, so the value targets keep a scale
+of about one whatever the reward terms' weights.
 
 The return is accumulated per env, ``G_t = gamma G_{t-1} + r_t``, and restarts at an episode's end; its moments are
 rsl-rl's :class:`~rsl_rl.modules.EmpiricalNormalization` (summed over ranks under torchrun). Moments and running
@@ -33,6 +35,7 @@ class ReturnScaler(nn.Module):
 
     @property
     def std(self) -> torch.Tensor:
+        """The divisor: the running standard deviation of the returns, at least ``eps``."""
         return self.moments.std.clamp(min=self.eps)
 
     def forward(self, rewards: torch.Tensor, dones: torch.Tensor) -> torch.Tensor:
@@ -44,6 +47,7 @@ class ReturnScaler(nn.Module):
         return rewards / self.std
 
     def load_state_dict(self, state_dict, strict: bool = True, assign: bool = False):
+        """Load as ``nn.Module`` does; running returns saved for another env count restart at zero instead."""
         state = dict(state_dict)
         if "returns" in state and state["returns"].shape != self.returns.shape:
             state["returns"] = torch.zeros_like(self.returns)  # another env count: the running returns restart

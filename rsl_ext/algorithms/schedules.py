@@ -1,5 +1,8 @@
-"""Named coefficient schedules: a number (constant) or ``{"start": v0, "end": v1, "start_iter": i0, "end_iter": i1}``
-(linear from v0 at i0 to v1 at i1, constant outside). Named keys, never positional lists."""
+"""Named coefficient schedules, constant or linear in the iteration.
+
+A schedule is a number (constant) or ``{"start": v0, "end": v1, "start_iter": i0, "end_iter": i1}`` (linear from v0
+at i0 to v1 at i1, constant outside). Named keys, never positional lists.
+"""
 
 from __future__ import annotations
 
