@@ -38,7 +38,7 @@ def resolve_inputs(
     if history_steps_needed > steps:
         raise ValueError(f"{model}: estimators need {history_steps_needed} history steps, the history has {steps}")
     if num_links is None:
-        if "collision_labels" not in obs.keys():
+        if "collision_labels" not in obs:
             raise ValueError(f"{model} needs num_links or a 'collision_labels' observation group")
         num_links = int(obs["collision_labels"].shape[-1])
     return dims, proprio, steps, num_links
@@ -87,14 +87,17 @@ class HistoryCNN(nn.Module):
         self.head = nn.Linear(channels * length, output_dim)
 
     def forward(self, history: torch.Tensor) -> torch.Tensor:
+        """Encode the last ``steps`` steps of ``history`` (it may hold more)."""
         x = self.embed(history[:, -self.steps :])  # (b, steps, c)
         x = self.convs(x.transpose(1, 2))  # (b, c, length)
         return self.head(x.flatten(1))
 
 
 class CollisionEstimator(nn.Module):
-    """ĉ_t: per-link collision probability from the last 10 proprioceptive steps (linear, three 1-D convolutions over
-    time, linear, sigmoid). ``forward`` returns logits; train them with BCE-with-logits, read ``sigmoid`` at use.
+    """ĉ_t: per-link collision probability from the last 10 proprioceptive steps.
+
+    Linear, three 1-D convolutions over time, linear, sigmoid. ``forward`` returns logits; train them with
+    BCE-with-logits, read ``sigmoid`` at use.
 
     Shape: (batch, steps, obs_dim) -> (batch, num_links).
     """
@@ -104,4 +107,5 @@ class CollisionEstimator(nn.Module):
         self.net = HistoryCNN(obs_dim, steps, num_links, channels, kernels=(3, 3, 3))
 
     def forward(self, history: torch.Tensor) -> torch.Tensor:
+        """Per-link collision logits from the last ``steps`` steps of ``history``."""
         return self.net(history)

@@ -1,5 +1,6 @@
-"""The paper's student (§II.D, Table I): proprioception only; a GRU "hybrid imagination model" replaces the
-teacher's collision-domain latent.
+"""The paper's student (§II.D, Table I): proprioception only, with a GRU imagining the collision domain.
+
+A GRU "hybrid imagination model" replaces the teacher's collision-domain latent.
 
 Inputs: o_t (``policy``) and its history (``history``). The policy MLP [512, 256, 128] reads
 (o_t, p̂_t, ĉ_t, ê_t, v̂_t) — the same layout as the teacher's (o_t, p_t, ĉ_t, e_t, v̂_t):
@@ -30,8 +31,11 @@ FROM_TEACHER = ("obs_normalizer", "collision_estimator", "velocity_estimator", "
 
 
 class StudentModel(MLPModel):
-    """Recurrent student actor; settings mirror :class:`~rsl_ext.models.teacher.TeacherModel`'s so the teacher's
-    estimators fit (``num_links``, ``domain_latent_dim``, ``privileged_latent_dim``, ``velocity_dims``, steps)."""
+    """Recurrent student actor.
+
+    Its settings mirror :class:`~rsl_ext.models.teacher.TeacherModel`'s so the teacher's estimators fit
+    (``num_links``, ``domain_latent_dim``, ``privileged_latent_dim``, ``velocity_dims``, steps).
+    """
 
     is_recurrent: bool = True
 
@@ -81,8 +85,14 @@ class StudentModel(MLPModel):
 
     # ------------------------------------------------------------------ teacher hand-over
     def load_from_teacher(self, teacher: nn.Module) -> None:
-        """Copy the teacher's estimators and normaliser (frozen if ``freeze_estimators``) and start the policy
-        head from the teacher's (same input layout)."""
+        """Copy the teacher's estimators and normaliser, and start the policy head from the teacher's.
+
+        The estimators and normaliser are frozen if ``freeze_estimators``; the policy head has the same input layout
+        as the teacher's.
+
+        Raises:
+            ValueError: The teacher lacks one of these sub-networks or has it in another shape.
+        """
         for name in FROM_TEACHER + ("mlp",):
             mine, theirs = getattr(self, name), getattr(teacher, name, None)
             if theirs is None:
@@ -97,13 +107,14 @@ class StudentModel(MLPModel):
 
     # ------------------------------------------------------------------ inference
     def estimates(self, proprio: torch.Tensor, history: torch.Tensor):
-        """o (normalised), ĉ logits, v̂, ê and the GRU input for one step."""
+        """One step's normalised o_t, ĉ_t logits, v̂_t and ê_t (o_t and ĉ_t are the GRU's input)."""
         o = self.obs_normalizer(proprio)
         hist = self.obs_normalizer(history.reshape(history.shape[0], self.history_steps, self.proprio_dim))
         logits = self.collision_estimator(hist)
         return o, logits, self.velocity_estimator(o), self.privileged_estimator(hist)
 
     def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
+        """The policy MLP's input (o_t, p̂_t, ĉ_t, ê_t, v̂_t); keeps p̂_t and ``obs`` in ``aux`` for the latent loss."""
         o, logits, v_hat, e_hat = self.estimates(obs[self.obs_groups[0]], obs[self.obs_groups[1]])
         c_hat = torch.sigmoid(logits)
         gru_out = self.imagination(torch.cat([o, c_hat], dim=-1), masks, hidden_state).squeeze(0)
@@ -112,16 +123,20 @@ class StudentModel(MLPModel):
         return torch.cat([o, p_hat, c_hat, e_hat, v_hat], dim=-1)
 
     def update_normalization(self, obs: TensorDict) -> None:
+        """Update the observation normaliser from ``obs``, unless it is frozen with the teacher's estimators."""
         if self.obs_normalization and not self.freeze_estimators:
             self.obs_normalizer.update(obs[self.obs_groups[0]])  # type: ignore[operator]
 
     def reset(self, dones: torch.Tensor | None = None, hidden_state=None) -> None:
+        """Zero the GRU state of the envs in ``dones``; without ``dones``, reset all of it (or set ``hidden_state``)."""
         self.imagination.reset(dones, hidden_state)
 
     def get_hidden_state(self):
+        """The GRU's hidden state."""
         return self.imagination.hidden_state
 
     def detach_hidden_state(self, dones: torch.Tensor | None = None) -> None:
+        """Detach the GRU state of the envs in ``dones`` (all without it) from the graph, for truncated BPTT."""
         self.imagination.detach_hidden_state(dones)
 
     def _get_latent_dim(self) -> int:
@@ -129,9 +144,11 @@ class StudentModel(MLPModel):
 
     # ------------------------------------------------------------------ export
     def as_jit(self) -> nn.Module:
+        """The deployable :class:`StudentExport` (for TorchScript)."""
         return StudentExport(self)
 
     def as_onnx(self, verbose: bool = False) -> nn.Module:
+        """The deployable :class:`StudentExport` (for ONNX; ``verbose`` is unused)."""
         return StudentExport(self)
 
 
@@ -157,6 +174,7 @@ class StudentExport(nn.Module):
         self.hidden_dim = self.gru.hidden_size
 
     def forward(self, obs: torch.Tensor, history_in: torch.Tensor, h_in: torch.Tensor):
+        """One control step: the deterministic actions, and the history and GRU state to pass in next time."""
         history = torch.cat([history_in[:, 1:], obs.unsqueeze(1)], dim=1)
         o = self.obs_normalizer(obs)
         hist = self.obs_normalizer(history)
@@ -167,6 +185,7 @@ class StudentExport(nn.Module):
         return self.deterministic_output(self.mlp(latent)), history, h_out
 
     def get_dummy_inputs(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Zero ``(obs, history_in, h_in)`` of batch size 1, for ONNX tracing."""
         return (
             torch.zeros(1, self.proprio_dim),
             torch.zeros(1, self.history_steps, self.proprio_dim),
@@ -175,8 +194,10 @@ class StudentExport(nn.Module):
 
     @property
     def input_names(self) -> list[str]:
+        """ONNX input names, in :meth:`forward`'s order."""
         return ["obs", "history_in", "h_in"]
 
     @property
     def output_names(self) -> list[str]:
+        """ONNX output names, in :meth:`forward`'s order."""
         return ["actions", "history_out", "h_out"]

@@ -28,7 +28,9 @@ from rsl_ext.models.estimators import CollisionEstimator, HistoryCNN, mlp, polic
 
 
 class TeacherModel(MLPModel):
-    """Teacher actor. Extra keyword settings (all in the train config's ``actor`` group):
+    """Teacher actor: privileged encoders, proprioceptive estimators and the policy MLP.
+
+    Extra keyword settings (all in the train config's ``actor`` group):
 
     Args:
         groups: Names of the (proprio, history, privileged, domain) observation groups.
@@ -105,10 +107,12 @@ class TeacherModel(MLPModel):
         return latent, aux
 
     def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
+        """The policy MLP's input (o_t, p_t, ĉ_t, e_t, v̂_t); keeps the estimators' outputs in ``aux`` (their losses)."""
         latent, self.aux = self._latent_parts(*(obs[g] for g in self.obs_groups))
         return latent
 
     def update_normalization(self, obs: TensorDict) -> None:
+        """Update the proprioceptive observation normaliser from ``obs`` (when normalisation is on)."""
         if self.obs_normalization:
             self.obs_normalizer.update(obs[self.obs_groups[0]])  # type: ignore[operator]
 
@@ -117,9 +121,11 @@ class TeacherModel(MLPModel):
 
     # ------------------------------------------------------------------ export
     def as_jit(self) -> nn.Module:
+        """A deterministic copy on one flat input (the groups concatenated in order), for TorchScript."""
         return _TeacherExport(self)
 
     def as_onnx(self, verbose: bool = False) -> nn.Module:
+        """The same export as :meth:`as_jit`, for ONNX (``verbose`` is unused)."""
         return _TeacherExport(self)
 
 
