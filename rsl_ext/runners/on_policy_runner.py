@@ -22,7 +22,11 @@ def load_checkpoint_file(path: str, map_location: str | None = None, required_ke
     """Read a checkpoint with a clear error for a missing, corrupt or foreign file (one without ``required_key``).
 
     Tensors go to ``map_location`` (None: CPU), so a checkpoint trained on a GPU reads on a machine without one
-    (torch would otherwise fail on its CUDA tensors); ``load_state_dict`` moves them onto the networks' device."""
+    (torch would otherwise fail on its CUDA tensors); ``load_state_dict`` moves them onto the networks' device.
+
+    Raises:
+        CheckpointError: The file is missing, unreadable, or has no ``required_key``.
+    """
     if not os.path.isfile(path):
         raise CheckpointError(f"checkpoint not found: {path}")
     try:
@@ -35,8 +39,12 @@ def load_checkpoint_file(path: str, map_location: str | None = None, required_ke
 
 
 def load_cfg_for(loaded: dict, load_cfg: dict | None, parts: tuple[str, ...]) -> dict | None:
-    """rsl-rl's default (load everything) unless the checkpoint has no optimizer state, as a shipped policy has (see
-    ``scripts/ship_policy.py``): then every part but the optimizer, which starts afresh."""
+    """The ``load_cfg`` to restore ``loaded`` with: ``load_cfg`` itself if given, else what the checkpoint allows.
+
+    Without ``load_cfg`` that is rsl-rl's default (load everything), unless the checkpoint has no optimizer state, as
+    a shipped policy has (see ``scripts/ship_policy.py``): then every part in ``parts`` and the iteration, but not the
+    optimizer, which starts afresh.
+    """
     if load_cfg is not None or "optimizer_state_dict" in loaded:
         return load_cfg
     return {**{p: True for p in parts}, "iteration": True, "optimizer": False}
@@ -70,6 +78,7 @@ def rng_state() -> dict:
 
 
 def set_rng_state(state: dict) -> None:
+    """Restore the generators :func:`rng_state` saved (CUDA's only if the device count matches)."""
     torch.set_rng_state(state["torch"].cpu())
     np.random.set_state(state["numpy"])
     random.setstate(state["python"])
@@ -79,19 +88,24 @@ def set_rng_state(state: dict) -> None:
 
 @runtime_checkable
 class HealthCheckedEnv(Protocol):
-    """An env that reads its simulator's health flags on the host when asked (once per iteration), so that its steps
-    need not."""
+    """An env that reads its simulator's health flags on the host when asked (once per iteration).
 
-    def check_health(self) -> None: ...
+    Its steps then need not read them.
+    """
+
+    def check_health(self) -> None:
+        """Read the health flags on the host and raise on a fatal simulator error since the last check."""
 
 
 @runtime_checkable
 class CheckpointedEnv(Protocol):
     """An env whose own progress (e.g. a curriculum) checkpoints keep and resumes restore."""
 
-    def curriculum_state(self) -> dict: ...
+    def curriculum_state(self) -> dict:
+        """The progress a checkpoint keeps."""
 
-    def load_curriculum_state(self, state: dict) -> None: ...
+    def load_curriculum_state(self, state: dict) -> None:
+        """Restore the progress :meth:`curriculum_state` returned."""
 
 
 class _TimeLimitReached(Exception):
@@ -99,10 +113,11 @@ class _TimeLimitReached(Exception):
 
 
 class LeggedRunnerMixin:
-    """What every legged_traverse runner adds to rsl-rl's: atomic checkpoints (a crash never leaves a half-written
-    file; what a killed save left is removed at the next start) that hold the whole training state (algorithm,
-    curriculum, random generators, the logger's totals), torchrun set-up that also works on CPU ranks (gloo), and an
-    optional wall-clock limit.
+    """What every legged_traverse runner adds to rsl-rl's: full atomic checkpoints, CPU-capable torchrun, a time limit.
+
+    Checkpoints are atomic (a crash never leaves a half-written file; what a killed save left is removed at the next
+    start) and hold the whole training state (algorithm, curriculum, random generators, the logger's totals); the
+    torchrun set-up also works on CPU ranks (gloo); the wall-clock limit is optional.
 
     ``time_limit_s`` (set by :func:`~legged_traverse.utils.runner_factory.make_runner` from ``--time_limit``): once an
     iteration ends past the limit, the run saves that iteration's checkpoint and returns, as if it had reached
@@ -113,8 +128,11 @@ class LeggedRunnerMixin:
     time_limit_s: float | None = None
 
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
-        """rsl-rl's loop; after each iteration's log the env's health is read (:class:`HealthCheckedEnv`, once per
-        iteration instead of inside the steps) and the clock checked against ``time_limit_s``."""
+        """Run rsl-rl's training loop, checking the env's health and the clock after each iteration's log.
+
+        The env's health is read there (:class:`HealthCheckedEnv`, once per iteration instead of inside the steps);
+        past ``time_limit_s`` the iteration's checkpoint is saved and the loop ends.
+        """
         self.remove_stale_temps()
         deadline = time.monotonic() + float(self.time_limit_s) if self.time_limit_s else None
         plain_log = self.logger.log
@@ -170,6 +188,7 @@ class LeggedRunnerMixin:
             torch.cuda.set_device(self.gpu_local_rank)
 
     def save(self, path: str, infos: dict | None = None) -> None:
+        """Write the whole training state to ``path`` atomically, and hand it to the logger."""
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
         saved["infos"] = infos
@@ -193,12 +212,24 @@ class LeggedRunnerMixin:
     def load(
         self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None
     ) -> dict:
+        """Load the networks (and, as ``load_cfg`` says, optimizer and iteration) from the checkpoint at ``path``.
+
+        Returns:
+            The ``infos`` saved with the checkpoint.
+
+        Raises:
+            CheckpointError: The file is unusable or its networks do not match the config.
+        """
         loaded = load_checkpoint_file(path, map_location=map_location, required_key=self.checkpoint_key)
         return self._restore(loaded, path, load_cfg_for(loaded, load_cfg, self.checkpoint_parts), strict)
 
     def resume(self, path: str, map_location: str | None = None) -> None:
-        """``load`` plus the env's curriculum progress saved with the checkpoint (for resumed training only:
-        play and evaluation set their own obstacles)."""
+        """Load the checkpoint at ``path`` for resumed training, with the rest of the training state.
+
+        Beyond :meth:`load`: the configured learning rate, the env's curriculum progress (for resumed training only:
+        play and evaluation set their own obstacles), the logger's totals and the random generators. One line names
+        whatever the checkpoint lacked and starts afresh.
+        """
         loaded = load_checkpoint_file(path, map_location=map_location, required_key=self.checkpoint_key)
         self._restore(loaded, path, load_cfg_for(loaded, None, self.checkpoint_parts), True)
         self._apply_configured_learning_rate()
@@ -219,10 +250,13 @@ class LeggedRunnerMixin:
             print(f"resumed from {path}; starting afresh (not in the checkpoint): {', '.join(afresh)}")
 
     def _apply_configured_learning_rate(self) -> None:
-        """rsl-rl's ``load`` takes the learning rate from the checkpoint's optimizer state, so a resumed run would
+        """Under a fixed schedule, put the config's learning rate back after a load.
+
+        rsl-rl's ``load`` takes the learning rate from the checkpoint's optimizer state, so a resumed run would
         silently keep the old rate under a new ``--set train.algorithm.learning_rate=…``. Under a fixed schedule the
         config's rate wins, and one line says so when it differs; an adaptive schedule keeps the checkpoint's, the
-        rate it has adapted to."""
+        rate it has adapted to.
+        """
         wanted = self.cfg["algorithm"].get("learning_rate")
         optimizer = getattr(self.alg, "optimizer", None)
         # The schedule the algorithm runs, not the config's key: without one, rsl-rl's PPO is adaptive.
@@ -242,8 +276,10 @@ class LeggedRunnerMixin:
 
 
 class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):
-    """OnPolicyRunner with :class:`LeggedRunnerMixin`; its ``load`` names the mismatched network instead of
-    failing deep inside ``load_state_dict``."""
+    """OnPolicyRunner with :class:`LeggedRunnerMixin`.
+
+    Its ``load`` names the mismatched network instead of failing deep inside ``load_state_dict``.
+    """
 
     def _restore(self, loaded: dict, path: str, load_cfg: dict | None, strict: bool) -> dict:
         for part, model in (("actor", self.alg.get_policy()), ("critic", getattr(self.alg, "_raw_critic", None))):

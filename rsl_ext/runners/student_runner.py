@@ -1,5 +1,8 @@
-"""DistillationRunner for the student: loads the teacher from a PPO checkpoint (the shipped one or ``--teacher_run``),
-hands its estimators to the student, and writes atomic checkpoints."""
+"""DistillationRunner for the student, which starts from the teacher.
+
+It loads the teacher from a PPO checkpoint (the shipped one or ``--teacher_run``), hands its estimators to the
+student, and writes atomic checkpoints.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +12,8 @@ from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedRunnerMixin,
 
 
 class StudentRunner(LeggedRunnerMixin, DistillationRunner):
+    """rsl-rl's DistillationRunner with :class:`LeggedRunnerMixin` and the teacher hand-over."""
+
     def load_teacher(self, path: str) -> None:
         """Load the teacher actor from a PPO checkpoint and copy its estimators into the student.
 
