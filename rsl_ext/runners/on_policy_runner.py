@@ -95,6 +95,7 @@ class HealthCheckedEnv(Protocol):
 
     def check_health(self) -> None:
         """Read the health flags on the host and raise on a fatal simulator error since the last check."""
+        ...
 
 
 @runtime_checkable
@@ -103,9 +104,11 @@ class CheckpointedEnv(Protocol):
 
     def curriculum_state(self) -> dict:
         """The progress a checkpoint keeps."""
+        ...
 
     def load_curriculum_state(self, state: dict) -> None:
         """Restore the progress :meth:`curriculum_state` returned."""
+        ...
 
 
 class _TimeLimitReached(Exception):
