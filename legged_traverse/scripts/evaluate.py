@@ -20,25 +20,14 @@ from __future__ import annotations
 import json
 
 import legged_traverse.envs  # noqa: F401
-from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.loading import load_env_and_policy
+from legged_traverse.eval.obstacle_ranges import evaluate_success
 from legged_traverse.eval.speed import DEFAULT_SPEEDS, parse_speeds, speed_sweep, sweep_cfgs
-from legged_traverse.eval.success import success_rates
 from legged_traverse.utils.cli import base_parser, one_line_errors
 
 
 def evaluate(args) -> dict:
-    def ranges(env_cfg):
-        env_cfg.obstacles.use_test_ranges = args.ranges == "test"
-
-    env_cfg, train_cfg = evaluation_cfgs(args, ranges)
-    env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
-    result = {
-        "checkpoint": path,
-        "ranges": args.ranges,
-        "speed": args.speed,
-        "num_envs": env.num_envs,
-        "per_type": success_rates(env, policy, steps),
-    }
+    result = evaluate_success(args)
     print(json.dumps(result))
     return result
 

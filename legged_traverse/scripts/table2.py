@@ -1,0 +1,52 @@
+"""Table II: ``python -m legged_traverse.scripts.table2 [--policies RUN_OR_SHIPPED_NAME ...]``.
+
+Every policy (default: the shipped teacher and student) gets the same course and seed: ``--num_envs`` robots
+(default 4096 on CUDA, 64 on the CPU), one ``--episode_s`` episode each (10 s) at the test ranges, scored as
+``evaluate`` scores them (success rate, mean displacement per obstacle type). Writes ``table2.md`` (the paper's
+numbers beside) and ``table2.csv`` to docs/results and the grouped bar chart ``table2.png`` to docs/figures, or all
+to ``--out_dir``. Prints one JSON line per policy on stdout.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+import legged_traverse
+from legged_traverse.eval import table2
+from legged_traverse.eval.analysis_args import analysis_parser, finish_args, output_path, protocol_lines
+from legged_traverse.eval.obstacle_ranges import evaluate_success_on_env
+from legged_traverse.eval.policies import policy_args, register_builtin_tasks, resolve_policies
+from legged_traverse.utils.cli import one_line_errors
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> list[dict]:
+    args = finish_args(
+        analysis_parser("Table II: success rate and displacement per policy and obstacle type.").parse_args(argv)
+    )
+    register_builtin_tasks()
+    results, courses = [], {}
+    for spec in resolve_policies(args.policies):
+        result, _, course = evaluate_success_on_env(policy_args(args, spec))
+        result = {"name": spec.name, "task": spec.task, "course": course, **result}
+        print(json.dumps(result))
+        results.append(result)
+        courses[spec.name] = course
+    if len(set(courses.values())) > 1:
+        print(f"warning: the policies saw different courses: {courses}", file=sys.stderr)
+    rows = table2.table_rows(results)
+    header = protocol_lines(args) + [
+        f"- Course fingerprint per policy (type and level of every robot): {courses}.",
+        *(f"- {r['name']}: `{os.path.relpath(r['checkpoint'], legged_traverse.ROOT_DIR)}`" for r in results),
+    ]
+    with open(output_path(args, "table2.md"), "w") as f:
+        f.write(table2.markdown(rows, header))
+    table2.write_csv(rows, output_path(args, "table2.csv"))
+    table2.plot(rows, output_path(args, "table2.png"), title=protocol_lines(args)[0][2:])
+    return results
+
+
+if __name__ == "__main__":
+    main()
