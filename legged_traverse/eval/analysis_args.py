@@ -59,12 +59,14 @@ def output_path(args: argparse.Namespace, filename: str) -> str:
     return os.path.join(folder, filename)
 
 
-def protocol_lines(args: argparse.Namespace) -> list[str]:
-    """Markdown lines stating the run's protocol, and that the paper's 4096-robot GPU run is owed if this is not it."""
+def protocol_lines(args: argparse.Namespace, policies: str = "per policy") -> list[str]:
+    """Markdown lines stating the run's protocol, and that the paper's 4096-robot GPU run is owed if this is not it;
+    ``policies`` says whose robots they are (e.g. "of the student")."""
     device = "CPU" if args.device == "cpu" else f"GPU ({args.device}: {torch.cuda.get_device_name(args.device)})"
     lines = [
-        f"- {args.num_envs} robots per policy on the {device}, seed {args.seed}, one {args.episode_s:g} s episode each "
-        f"at {args.speed:g} m/s, the {args.ranges} ranges of Table I, the same course for every policy.",
+        f"- {args.num_envs} robots {policies} on the {device}, seed {args.seed}, one {args.episode_s:g} s episode each "
+        f"at {args.speed:g} m/s, the {args.ranges} ranges of Table I"
+        + (", the same course for every policy." if policies == "per policy" else "."),
     ]
     if args.num_envs < PAPER_NUM_ENVS or args.device == "cpu":
         lines.append(

@@ -1,0 +1,52 @@
+"""Fig. 6: ``python -m legged_traverse.scripts.tsne_latent [--policy RUN_OR_SHIPPED_NAME]``.
+
+Rolls the student (default: the shipped one) out over one evaluation episode per robot (as ``table2``: test ranges,
+seed 1) and embeds with t-SNE, at the same states, its imagined collision-domain latent p̂_t and the teacher's p_t
+(the teacher held in the student's checkpoint), coloured by obstacle type: ``tsne_latent.png`` in docs/figures
+(or ``--out_dir``), two panels. Only states whose collision domain holds some obstacle are embedded
+(``--all_states``: every state), at most ``--max_points`` of them.
+"""
+
+from __future__ import annotations
+
+from legged_traverse.eval import tsne
+from legged_traverse.eval.analysis_args import analysis_parser, finish_args, output_path, protocol_lines
+from legged_traverse.eval.latent import load_models
+from legged_traverse.eval.obstacle_ranges import ranges_cfgs
+from legged_traverse.eval.policies import policy_args, register_builtin_tasks, resolve_policy
+from legged_traverse.utils.cli import one_line_errors
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> str:
+    p = analysis_parser("t-SNE of the student's imagined latent and the teacher's collision-domain latent.")
+    p.add_argument("--policy", default="go2_traverse_student", help="a student's run folder or shipped name")
+    p.add_argument("--max_points", type=int, default=3000, help="at most this many states are embedded")
+    p.add_argument("--all_states", action="store_true", help="also states whose collision domain is empty")
+    args = finish_args(p.parse_args(argv))
+    if args.policies is not None:
+        raise ValueError("tsne_latent embeds one student: give --policy, not --policies")
+    if args.max_points < 5:
+        raise ValueError(f"--max_points must be at least 5, got {args.max_points}")
+    register_builtin_tasks()
+    spec = resolve_policy(args.policy)
+    one = policy_args(args, spec)
+    env, student, teacher, path, steps = load_models(one, *ranges_cfgs(one))
+    if teacher is None:
+        raise ValueError(f"policy {args.policy!r} is no student: its checkpoint holds no teacher")
+    latents = tsne.subsample(
+        tsne.collect_latents(env, student, teacher, steps, not args.all_states), args.max_points, args.seed
+    )
+    panels = [
+        ("student: imagined latent p̂_t", tsne.embed(latents["imagined"], args.seed)),
+        ("teacher: collision-domain latent p_t", tsne.embed(latents["teacher"], args.seed)),
+    ]
+    out = output_path(args, "tsne_latent.png")
+    title = f"{spec.name}, {len(latents['obstacle'])} states. " + protocol_lines(args, "of the student")[0][2:]
+    tsne.plot(panels, latents["obstacle"], list(env.course.names), out, title=title)
+    print(out)
+    return out
+
+
+if __name__ == "__main__":
+    main()
