@@ -26,6 +26,8 @@ setup(
         "viz": ["rerun-sdk>=0.20"],
         # sim2sim / deployment: the exported ONNX policy runs on onnxruntime, with mujoco and numpy only.
         "deploy": ["onnxruntime>=1.18"],
-        "test": ["pytest>=8", "rerun-sdk>=0.20", "onnxruntime>=1.18"],
+        # the analysis scripts (table2, estimator_accuracy, tsne_latent) import them lazily, for figures and t-SNE.
+        "analysis": ["scikit-learn>=1.3", "matplotlib>=3.7"],
+        "test": ["pytest>=8", "rerun-sdk>=0.20", "onnxruntime>=1.18", "scikit-learn>=1.3", "matplotlib>=3.7"],
     },
 )
