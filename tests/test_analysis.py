@@ -1,0 +1,134 @@
+"""The analysis CLIs (table2, estimator_accuracy, tsne_latent): the estimator metric's known answers, Table II's
+writers on fabricated results, and one tiny end-to-end run of each CLI on the CPU."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+import torch
+
+from legged_traverse.eval import table2
+from legged_traverse.eval.estimator_metrics import add_counts, confusion_counts, scores
+from legged_traverse.eval.latent import history_length
+from legged_traverse.eval.policies import resolve_policies, resolve_policy
+from legged_traverse.scripts import estimator_accuracy as estimator_cli
+from legged_traverse.scripts import table2 as table2_cli
+from legged_traverse.scripts import tsne_latent as tsne_cli
+
+TINY = ["--device", "cpu", "--num_envs", "4", "--episode_s", "0.3"]
+
+
+def test_metric_known_answers_with_a_zero_division():
+    # link 0: tp 2, fp 1, fn 1; link 1: never predicted, 2 positives (precision 0/0); link 2: nothing at all
+    predicted = torch.tensor([[1, 0, 0], [1, 0, 0], [1, 0, 0], [0, 0, 0], [0, 0, 0]], dtype=torch.bool)
+    labels = torch.tensor([[1, 1, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 0, 0]], dtype=torch.bool)
+    counts = confusion_counts(predicted, labels)
+    assert counts["tp"].tolist() == [2, 0, 0] and counts["fp"].tolist() == [1, 0, 0]
+    assert counts["fn"].tolist() == [1, 2, 0] and counts["positives"].tolist() == [3, 2, 0]
+    s = scores(counts)
+    assert s["precision"] == [2 / 3, 0.0, 0.0]
+    assert s["recall"] == [2 / 3, 0.0, 0.0]
+    assert s["f1"] == [2 / 3, 0.0, 0.0]
+
+
+def test_metric_perfect_and_all_wrong_links_and_summed_batches():
+    predicted = torch.tensor([[1, 1], [0, 0]], dtype=torch.bool)
+    labels = torch.tensor([[1, 0], [0, 1]], dtype=torch.bool)
+    s = scores(confusion_counts(predicted, labels))
+    assert s == {"precision": [1.0, 0.0], "recall": [1.0, 0.0], "f1": [1.0, 0.0]}
+    twice = add_counts(add_counts(None, confusion_counts(predicted, labels)), confusion_counts(predicted, labels))
+    assert twice["tp"].tolist() == [2, 0] and twice["fp"].tolist() == [0, 2] and twice["fn"].tolist() == [0, 2]
+    precision_only = scores(confusion_counts(torch.tensor([[1], [1]]), torch.tensor([[1], [0]])))
+    assert precision_only["precision"] == [0.5] and precision_only["recall"] == [1.0]
+    assert precision_only["f1"] == [pytest.approx(2 / 3)]
+
+
+def test_metric_refuses_mismatched_shapes():
+    with pytest.raises(ValueError, match="expected two"):
+        confusion_counts(torch.zeros(3, 2, dtype=torch.bool), torch.zeros(3, 3, dtype=torch.bool))
+
+
+def fabricated_results() -> list[dict]:
+    def per_type(sr, disp):
+        return {
+            o: {"success_rate": sr, "mean_displacement": disp, "fall_rate": 0.1, "envs": 8}
+            for o in table2.OBSTACLE_TYPES
+        }
+
+    return [
+        {"name": "teacher_a", "task": "go2_traverse", "per_type": per_type(0.5, 0.75)},
+        {"name": "mine", "task": "my_new_task", "per_type": per_type(0.25, 0.125)},
+    ]
+
+
+def test_table2_writers_on_fabricated_results(tmp_path):
+    rows = table2.table_rows(fabricated_results())
+    assert len(rows) == 8 and {r["paper_row"] for r in rows} == {"Teacher", ""}
+    path = tmp_path / "t.csv"
+    table2.write_csv(rows, str(path))
+    with open(path) as f:
+        read = list(csv.DictReader(f))
+    assert [r["policy"] for r in read] == ["teacher_a"] * 4 + ["mine"] * 4
+    assert read[0]["obstacle"] == "highland" and float(read[0]["success_rate"]) == 0.5
+    text = table2.markdown(rows, ["- fabricated"])
+    assert "- fabricated" in text
+    assert "| teacher_a | go2_traverse | Teacher | 0.50 (0.99) | 0.50 (1.00) | 0.50 (1.00) | 0.50 (1.00) |" in text
+    assert "| teacher_a | go2_traverse | Teacher | 0.750 (1.000) |" in text
+    assert "| mine | my_new_task | - | 0.25 (-) | 0.25 (-) | 0.25 (-) | 0.25 (-) |" in text
+    assert table2.paper_value("Ours", "mean_displacement", "crack") == 0.798
+
+
+def test_policies_resolve_by_shipped_name_and_history_length_is_read():
+    spec = resolve_policy("go2_traverse_teacher")
+    assert spec.task == "go2_traverse" and history_length(spec.train_cfg) == 10
+    assert history_length({"actor": {"collision_steps": 20}}) == 20 and history_length({}) == 10
+    with pytest.raises(FileNotFoundError, match="no such run folder or shipped policy"):
+        resolve_policy("no_such_policy")
+    with pytest.raises(ValueError, match="more than once"):
+        resolve_policies(["go2_traverse_teacher", "go2_traverse_teacher"])
+
+
+@pytest.mark.parametrize(
+    "cli, argv, text",
+    [
+        (table2_cli, ["--policies", "no_such_policy"], "no such run folder"),
+        (tsne_cli, ["--policies", "go2_traverse_student"], "give --policy"),
+        (tsne_cli, ["--max_points", "2"], "--max_points must be at least 5"),
+    ],
+)
+def test_bad_input_is_one_line(cli, argv, text, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv + ["--device", "cpu"])
+    assert e.value.code == 1 and text in capsys.readouterr().err
+
+
+def test_table2_end_to_end(tmp_path):
+    table2_cli.main(TINY + ["--out_dir", str(tmp_path)])
+    with open(tmp_path / "table2.csv") as f:
+        read = list(csv.DictReader(f))
+    assert [(r["policy"], r["obstacle"]) for r in read] == [
+        (p, o) for p in ("go2_traverse_teacher", "go2_traverse_student") for o in table2.OBSTACLE_TYPES
+    ]
+    text = (tmp_path / "table2.md").read_text()
+    assert "4 robots per policy on the CPU, seed 1" in text and "still owed" in text
+    assert text.count("| go2_traverse_student | go2_traverse_student | Ours |") == 2
+    assert (tmp_path / "table2.png").stat().st_size > 0
+
+
+def test_estimator_accuracy_end_to_end(tmp_path):
+    rows = estimator_cli.main(TINY + ["--out_dir", str(tmp_path)])
+    links = list(dict.fromkeys(r["link"] for r in rows))
+    with open(tmp_path / "estimator_accuracy.csv") as f:
+        read = list(csv.DictReader(f))
+    assert len(read) == 5 * len(links) and {r["obstacle"] for r in read} == {*table2.OBSTACLE_TYPES, "all"}
+    assert {r["history_length"] for r in read} == {"10"}
+    text = (tmp_path / "estimator_accuracy.md").read_text()
+    assert "## go2_traverse_teacher (collision-estimator history: 10 steps)" in text
+    assert all(f"| {link} |" in text for link in links) and "still owed" in text
+    assert (tmp_path / "estimator_accuracy.png").stat().st_size > 0
+
+
+def test_tsne_latent_end_to_end(tmp_path):
+    out = tsne_cli.main(TINY + ["--all_states", "--max_points", "40", "--out_dir", str(tmp_path)])
+    assert out == str(tmp_path / "tsne_latent.png") and (tmp_path / "tsne_latent.png").stat().st_size > 0
