@@ -136,9 +136,9 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
         ax.set_ylim(0.0, 1.05)
         ax.set_ylabel(f"F1, {obstacle}")
         ax.set_xticks(range(len(links)), links if ax is axes[-1] else [""] * len(links), rotation=60, fontsize=7)
-    axes[0].legend(fontsize=7, loc="upper right")
+    axes[0].legend(fontsize=7, loc="upper center")
     if title:
-        axes[0].set_title(title, fontsize=9)
+        fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     fig.savefig(path, dpi=120)
