@@ -2,6 +2,9 @@
 
 Classes, not instances, are registered: every ``make_env`` / ``make_train_cfg`` builds a fresh config instance,
 so edits made by one caller (play.py shrinking num_envs, a test) never leak into another.
+
+The built-in tasks (:mod:`legged_traverse.tasks`) are imported, and so registered, on the first look-up by name;
+importing ``legged_traverse.tasks`` first does the same.
 """
 
 from __future__ import annotations
@@ -24,6 +27,12 @@ class UnknownTaskError(KeyError):
 class TaskRegistry:
     def __init__(self) -> None:
         self._tasks: dict[str, TaskSpec] = {}
+        self._builtin_loaded = False
+
+    def _load_builtin(self) -> None:
+        if not self._builtin_loaded:
+            self._builtin_loaded = True
+            import legged_traverse.tasks  # noqa: F401  (each task package registers its tasks)
 
     def register(self, name: str, env_class: type, env_cfg_class: type, train_cfg_class: type) -> None:
         if not all(isinstance(c, type) for c in (env_class, env_cfg_class, train_cfg_class)):
@@ -32,9 +41,11 @@ class TaskRegistry:
 
     @property
     def names(self) -> list[str]:
+        self._load_builtin()
         return sorted(self._tasks)
 
     def spec(self, name: str) -> TaskSpec:
+        self._load_builtin()
         if name not in self._tasks:
             raise UnknownTaskError(f"unknown task {name!r}; registered tasks: {', '.join(self.names)}")
         return self._tasks[name]

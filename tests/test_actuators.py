@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import warp as wp
 
-from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg
 from legged_traverse.sim.actuators import apply_pd_law, pd_torque, torque_limits
+from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg
 
 GO2_XML = Go2FlatCfg.asset.file
 KP, KD = 20.0, 0.5

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401  (registers the tasks)
+import legged_traverse.tasks  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import USER_ERROR_CLASSES, one_line_errors
 from legged_traverse.utils.runner_factory import make_runner

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
-from legged_traverse.envs.collision import grid_offsets, link_collisions, occupancy
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import OBSTACLE_BODY
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
+from legged_traverse.tasks.traverse.collision import grid_offsets, link_collisions, occupancy
 
 
 # ---------------------------------------------------------------------------------------------- collision domain

@@ -7,7 +7,7 @@ import pytest
 import torch
 import trimesh
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.terrain.meshes import boxes_mesh, export_course
 

@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import UnknownTaskError, task_registry
 
 

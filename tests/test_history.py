@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 
 DIM = 45  # the go2 policy observation

@@ -6,7 +6,7 @@ import pytest
 import torch
 from mujoco_warp._src.types import OverflowType
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.warp_sim import SimOverflowError
 from legged_traverse.utils.host_syncs import count_host_syncs, env_mask, per_env

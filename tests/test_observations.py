@@ -7,8 +7,8 @@ import types
 import pytest
 import torch
 
-from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg
 from legged_traverse.envs.observations import ObservationGroup
+from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg
 from legged_traverse.utils.config import instantiate
 
 A = 12

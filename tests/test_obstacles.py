@@ -7,7 +7,7 @@ import types
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Barrier, Crack, Highland, Tunnel, level_values

@@ -8,9 +8,9 @@ import math
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
-from legged_traverse.envs.collision import occupancy
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.tasks.traverse.collision import occupancy
 
 CLEARANCE = 0.30  # [m] every env's tunnel ceiling, underside above the ground
 

@@ -9,7 +9,7 @@ import sys
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 
 rr = pytest.importorskip("rerun")

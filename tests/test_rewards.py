@@ -8,8 +8,8 @@ import types
 import pytest
 import torch
 
-from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg
 from legged_traverse.envs.rewards import REWARDS, format_reward_table, resolve_reward_terms
+from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg
 from legged_traverse.utils.config import class_to_dict, instantiate
 from legged_traverse.utils.math import projected_gravity
 
@@ -299,19 +299,19 @@ KNOWN_ANSWER_TESTS = {
 }
 
 
-TRAVERSE_MODULE = "legged_traverse.envs.rewards_traverse"  # its terms are tested in tests/test_rewards_traverse.py
+TRAVERSE_MODULE = "legged_traverse.tasks.traverse.rewards"  # its terms are tested in tests/test_rewards_traverse.py
 
 
 def test_every_registered_reward_has_a_known_answer_test():
-    import legged_traverse.envs.rewards_traverse  # noqa: F401
+    import legged_traverse.tasks.traverse.rewards  # noqa: F401
 
     traverse = {n for n, f in REWARDS.items() if f.__module__ == TRAVERSE_MODULE}
     assert set(REWARDS) == KNOWN_ANSWER_TESTS | traverse
 
 
 def test_every_config_scale_is_a_registered_reward():
-    import legged_traverse.envs  # noqa: F401  (registers every built-in term)
-    from legged_traverse.envs.go2.go2_traverse_config import Go2TraverseCfg
+    import legged_traverse.tasks  # noqa: F401  (registers every built-in term)
+    from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg
 
     assert set(class_to_dict(Go2FlatCfg.rewards.scales)) <= set(REWARDS)
     assert set(class_to_dict(Go2TraverseCfg.rewards.scales)) <= set(REWARDS)

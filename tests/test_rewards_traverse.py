@@ -1,4 +1,4 @@
-"""Known-answer tests for the traverse reward terms (legged_traverse.envs.rewards_traverse) on fabricated state."""
+"""Known-answer tests for the traverse reward terms (legged_traverse.tasks.traverse.rewards) on fabricated state."""
 
 from __future__ import annotations
 
@@ -10,11 +10,11 @@ import pytest
 import torch
 
 from legged_traverse.envs import rewards as base_rewards
-from legged_traverse.envs.go2.go2_flat_config import GO2_LINKS, Go2FlatCfg
 from legged_traverse.envs.rewards import REWARDS, reward
+from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS, Go2FlatCfg
 from legged_traverse.utils.math import quat_from_angle_axis
 
-MODULE = "legged_traverse.envs.rewards_traverse"
+MODULE = "legged_traverse.tasks.traverse.rewards"
 N, A, FEET, LINKS = 4, 12, 4, len(GO2_LINKS)
 LEGS = ("FL", "FR", "RL", "RR")
 JOINTS = [f"{leg}_{part}_joint" for leg in LEGS for part in ("hip", "thigh", "calf")]  # hips at 0, 3, 6, 9

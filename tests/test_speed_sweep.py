@@ -7,7 +7,7 @@ from pathlib import Path
 
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.loading import episode_steps
 from legged_traverse.eval.speed import FAR_AHEAD_X, speed_sweep, sweep_cfgs
 from legged_traverse.registry import task_registry

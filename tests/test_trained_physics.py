@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 
-import legged_traverse.envs  # noqa: F401  (registers the tasks)
+import legged_traverse.tasks  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.trained_physics import apply_trained_control
 

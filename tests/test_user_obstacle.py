@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 import torch
 
-import legged_traverse.envs  # noqa: F401
-from legged_traverse.envs.collision import occupancy
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.tasks.traverse.collision import occupancy
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
 from legged_traverse.utils.math import yaw_from_quat
 

@@ -1,17 +1,3 @@
-"""Registers the built-in tasks."""
-
-import legged_traverse.envs.rewards_traverse  # noqa: F401  (registers the Table III reward terms)
-from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
-from legged_traverse.envs.go2.go2_traverse_config import (
-    Go2TraverseCfg,
-    Go2TraverseCfgPPO,
-    Go2TraverseStudentCfg,
-    Go2TraverseStudentCfgPPO,
-)
-from legged_traverse.envs.legged_robot import LeggedRobot
-from legged_traverse.envs.traverse.traverse_robot import LeggedTraverse
-from legged_traverse.registry import task_registry
-
-task_registry.register("go2_flat", LeggedRobot, Go2FlatCfg, Go2FlatCfgPPO)
-task_registry.register("go2_traverse", LeggedTraverse, Go2TraverseCfg, Go2TraverseCfgPPO)
-task_registry.register("go2_traverse_student", LeggedTraverse, Go2TraverseStudentCfg, Go2TraverseStudentCfgPPO)
+"""The base env that every task builds on: :class:`~legged_traverse.envs.legged_robot.LeggedRobot`, its config
+(``base_config``) and the generic terms (``rewards``, ``observations``, ``commands``, ``events``). It registers no
+task: the tasks live in :mod:`legged_traverse.tasks`."""

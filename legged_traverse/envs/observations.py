@@ -3,7 +3,8 @@
 An observation group (``policy``, ``privileged``, …) is a list of named terms in the config. Each term is a pure
 function of the env state with its own scale (from ``normalization.obs_scales``) and noise (from
 ``noise.noise_scales``), so a group's layout, scaling and noise all follow from its list of names — there are no
-hard-coded index ranges.
+hard-coded index ranges. Tasks register their own terms with :func:`observation` (e.g. the traverse task's
+collision labels in ``legged_traverse/tasks/traverse/observations.py``).
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 import torch
+
+from legged_traverse.envs.terms import TermRegistry
 
 
 @dataclass(frozen=True)
@@ -35,26 +38,32 @@ def _commands(s) -> torch.Tensor:
     return s.commands[:, :3] * scale
 
 
-OBS_TERMS: dict[str, ObsTerm] = {
-    # proprioception
-    "base_ang_vel": ObsTerm(lambda s: s.base_ang_vel, "ang_vel", "ang_vel"),
-    "projected_gravity": ObsTerm(lambda s: s.projected_gravity, None, "gravity"),
-    "commands": ObsTerm(_commands),
-    "dof_pos": ObsTerm(lambda s: s.dof_pos - s.default_dof_pos, "dof_pos", "dof_pos"),
-    "dof_vel": ObsTerm(lambda s: s.dof_vel, "dof_vel", "dof_vel"),
-    "actions": ObsTerm(lambda s: s.actions),
-    # privileged physics (domain randomisation draws)
-    "friction": ObsTerm(lambda s: s.dr_friction.unsqueeze(1)),
-    "added_mass": ObsTerm(lambda s: s.dr_added_mass.unsqueeze(1)),
-    "com_displacement": ObsTerm(lambda s: s.dr_com_displacement),
-    "motor_strength": ObsTerm(lambda s: s.dr_motor_strength),
-    # labels (no actor reads them)
-    "base_lin_vel": ObsTerm(lambda s: s.base_lin_vel),  # [m/s], unscaled: the velocity estimator's target
-    "collision_labels": ObsTerm(lambda s: s.collision_labels.float()),  # c_t per link, 0/1
-    "collision_forces": ObsTerm(lambda s: s.link_obstacle_force),  # |F| per link against obstacles [N]
-    # privileged scene information
-    "collision_domain": ObsTerm(lambda s: s.collision_domain.float()),  # h_t, 0/1 per grid point
-}
+OBS_TERMS: TermRegistry[ObsTerm] = TermRegistry("observation")
+
+
+def observation(name: str, fn: Callable[[object], torch.Tensor], scale_key=None, noise_key=None) -> ObsTerm:
+    """Register the observation term ``name`` (see :class:`ObsTerm`); a task module calls this for its own terms.
+
+    Raises:
+        DuplicateTermError: if ``name`` is taken.
+    """
+    return OBS_TERMS.add(name, ObsTerm(fn, scale_key, noise_key))
+
+
+# proprioception
+observation("base_ang_vel", lambda s: s.base_ang_vel, "ang_vel", "ang_vel")
+observation("projected_gravity", lambda s: s.projected_gravity, None, "gravity")
+observation("commands", _commands)
+observation("dof_pos", lambda s: s.dof_pos - s.default_dof_pos, "dof_pos", "dof_pos")
+observation("dof_vel", lambda s: s.dof_vel, "dof_vel", "dof_vel")
+observation("actions", lambda s: s.actions)
+# privileged physics (domain randomisation draws)
+observation("friction", lambda s: s.dr_friction.unsqueeze(1))
+observation("added_mass", lambda s: s.dr_added_mass.unsqueeze(1))
+observation("com_displacement", lambda s: s.dr_com_displacement)
+observation("motor_strength", lambda s: s.dr_motor_strength)
+# labels (no actor reads them)
+observation("base_lin_vel", lambda s: s.base_lin_vel)  # [m/s], unscaled: the velocity estimator's target
 
 
 class ObservationGroup:
@@ -67,9 +76,7 @@ class ObservationGroup:
     """
 
     def __init__(self, name: str, terms: list[str], cfg, noisy: bool) -> None:
-        unknown = [t for t in terms if t not in OBS_TERMS]
-        if unknown:
-            raise KeyError(f"observation group {name!r}: unknown term(s) {unknown}; known: {sorted(OBS_TERMS)}")
+        OBS_TERMS.lookup(terms, f"observation group {name!r}")
         self.name = name
         self.terms = list(terms)
         self.noisy = noisy and bool(cfg.noise.add_noise)

@@ -91,7 +91,7 @@ class RerunRecorder:
         """Occupied collision-domain points and the links flagged as colliding (c_t)."""
         if not hasattr(env, "collision_domain"):
             return
-        from legged_traverse.envs.collision import grid_points
+        from legged_traverse.tasks.traverse.collision import grid_points
         from legged_traverse.utils.math import yaw_from_quat
 
         yaw = yaw_from_quat(env.base_quat[: self.n]).cpu()

@@ -23,7 +23,7 @@ import time
 
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
@@ -117,7 +117,7 @@ def _bare_sim(env, device: str) -> WarpSim:
 
 def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
     """Milliseconds per evaluation of the collision-domain occupancy h_t for all envs."""
-    from legged_traverse.envs.collision import occupancy
+    from legged_traverse.tasks.traverse.collision import occupancy
     from legged_traverse.utils.math import yaw_from_quat
 
     def once():

@@ -19,11 +19,11 @@ import types
 import mujoco
 import torch
 
-import legged_traverse.envs  # noqa: F401
-from legged_traverse.envs.go2.go2_flat_config import GO2_LINKS
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
+from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, level_values
 from legged_traverse.utils.cli import default_device, one_line_errors
 

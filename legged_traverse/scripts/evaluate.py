@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.speed import DEFAULT_SPEEDS, parse_speeds, speed_sweep, sweep_cfgs
 from legged_traverse.eval.success import success_rates

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.loading import configure_for_play, load_env_and_runner, logs_root
 from legged_traverse.eval.rollout import rollout
 from legged_traverse.registry import task_registry

@@ -13,7 +13,7 @@ import argparse
 import numpy as np
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import one_line_errors
 

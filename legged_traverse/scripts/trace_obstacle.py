@@ -17,7 +17,7 @@ import json
 
 import torch
 
-import legged_traverse.envs  # noqa: F401
+import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.episodes import FirstEpisodes
 from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.rollout import policy_steps

@@ -10,7 +10,7 @@ import json
 import os
 
 import legged_traverse
-import legged_traverse.envs  # noqa: F401  (registers the built-in tasks)
+import legged_traverse.tasks  # noqa: F401  (registers the built-in tasks)
 from legged_traverse.envs.base_config import RESOURCES_DIR
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything

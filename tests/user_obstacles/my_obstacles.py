@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import torch
 
-import legged_traverse.envs  # noqa: F401  (registers the built-in tasks and obstacle types)
-from legged_traverse.envs.go2.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
-from legged_traverse.envs.traverse.traverse_robot import LeggedTraverse
+import legged_traverse.tasks  # noqa: F401  (registers the built-in tasks and obstacle types)
 from legged_traverse.registry import task_registry
+from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
+from legged_traverse.tasks.traverse.traverse_robot import LeggedTraverse
 from legged_traverse.terrain.obstacles import Obstacle
 from legged_traverse.terrain.obstacles.base import stack_boxes, vec3
 

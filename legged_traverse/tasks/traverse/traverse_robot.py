@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import torch
 
-from legged_traverse.envs import collision
 from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.sim.scene import Scene, build_scene
+from legged_traverse.tasks.traverse import collision
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
 from legged_traverse.utils.host_syncs import env_mask
 from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat

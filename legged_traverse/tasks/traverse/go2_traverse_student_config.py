@@ -1,0 +1,58 @@
+"""The ``go2_traverse_student`` task: the student sees the go2_traverse world through proprioception only, and is
+distilled from the go2_traverse teacher (paper §II-C, Table I)."""
+
+from __future__ import annotations
+
+from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfgPPO
+from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
+
+
+class Go2TraverseStudentCfg(Go2TraverseCfg):
+    """The student sees the same world; only its inputs differ (``policy`` and ``history``)."""
+
+
+class Go2TraverseStudentCfgPPO(Go2FlatCfgPPO):
+    """DAgger distillation (rsl-rl Distillation + the imagination loss) from the go2_traverse teacher."""
+
+    class runner(Go2FlatCfgPPO.runner):
+        class_name = "rsl_ext.runners.student_runner:StudentRunner"
+        experiment_name = "go2_traverse_student"
+        num_steps_per_env = 24
+        max_iterations = 10000  # the paper's student budget
+        save_interval = 100
+        obs_groups = {
+            "student": ["policy", "history"],
+            "teacher": ["policy", "history", "privileged", "collision_domain"],
+        }
+        teacher_run = ""  # "" = the shipped teacher in resources/policies/go2_traverse_teacher
+
+    class algorithm:
+        class_name = "rsl_ext.algorithms.distillation_latent:DistillationLatent"
+        num_learning_epochs = 1
+        gradient_length = 8  # truncated BPTT window (divides num_steps_per_env)
+        learning_rate = 1.0e-3
+        max_grad_norm = 1.0
+        loss_type = "mse"  # L2 action imitation
+        latent_coef = 1.0  # ||p_hat - p||^2
+
+    class student:
+        class_name = "rsl_ext.models.student:StudentModel"
+        hidden_dims = [512, 256, 128]
+        activation = "elu"
+        obs_normalization = True
+        domain_latent_dim = Go2TraverseCfgPPO.actor.domain_latent_dim
+        privileged_latent_dim = Go2TraverseCfgPPO.actor.privileged_latent_dim
+        velocity_dims = Go2TraverseCfgPPO.actor.velocity_dims
+        collision_steps = Go2TraverseCfgPPO.actor.collision_steps
+        privileged_steps = Go2TraverseCfgPPO.actor.privileged_steps
+        gru_hidden_dim = 128
+        imagination_dims = [128, 64]  # Table I: hybrid imagination model MLP
+        freeze_estimators = True
+
+        class distribution_cfg:
+            class_name = "GaussianDistribution"
+            init_std = 0.1  # DAgger exploration noise around the student's actions
+            std_type = "scalar"
+
+    class teacher(Go2TraverseCfgPPO.actor):
+        """Must equal the teacher's PPO actor config exactly, or its checkpoint will not load."""
