@@ -8,13 +8,14 @@ import types
 import pytest
 import torch
 
-from legged_traverse.envs.rewards import REWARDS, format_reward_table, resolve_reward_terms
+from legged_traverse.envs.rewards import REWARDS, bound_reward, format_reward_table, resolve_reward_terms
 from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg
 from legged_traverse.utils.config import class_to_dict, instantiate
 from legged_traverse.utils.math import projected_gravity
 
 N, A, FEET, PEN = 4, 12, 4, 8  # envs, joints, feet, penalised links (go2: 4 thighs + 4 calves)
 DT = 0.02  # policy dt of go2_flat (0.005 * 4)
+PARAMS = class_to_dict(Go2FlatCfg.rewards.params)
 
 
 def make_state(n: int = N, **overrides) -> types.SimpleNamespace:
@@ -24,7 +25,7 @@ def make_state(n: int = N, **overrides) -> types.SimpleNamespace:
         cfg=cfg,
         policy_dt=DT,
         commands=torch.zeros(n, 4),
-        base_pos=torch.tensor([[0.0, 0.0, cfg.rewards.base_height_target]]).repeat(n, 1),
+        base_pos=torch.tensor([[0.0, 0.0, cfg.rewards.params.base_height.target]]).repeat(n, 1),
         base_lin_vel=torch.zeros(n, 3),
         base_ang_vel=torch.zeros(n, 3),
         projected_gravity=torch.tensor([[0.0, 0.0, -1.0]]).repeat(n, 1),
@@ -75,6 +76,11 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
     )
 
 
+def term(name: str, s) -> torch.Tensor:
+    """Reward term ``name`` on state ``s``, with its parameters from ``s.cfg.rewards.params``."""
+    return bound_reward(name, class_to_dict(s.cfg.rewards.params))(s)
+
+
 def close(actual: torch.Tensor, expected) -> None:
     expected = torch.as_tensor(expected, dtype=actual.dtype)
     assert actual.shape == expected.shape, (actual.shape, expected.shape)
@@ -83,28 +89,28 @@ def close(actual: torch.Tensor, expected) -> None:
 
 # ============================================================================ task terms
 def test_tracking_lin_vel():
-    sigma = make_state().cfg.rewards.tracking_sigma
+    sigma = make_state().cfg.rewards.params.tracking_lin_vel.sigma
     s = make_state(
         commands=torch.tensor([[0.5, 0.2, 0.0, 0.0], [1.0, 0.5, 0.0, 0.0], [0.0, 0.0, 0.8, 0.0], [0.0, 0.0, 0.0, 0.0]]),
         # env 0: exact tracking but large v_z (ignored); env 1: error (0.5, 0.5); env 2: yaw command ignored;
         base_lin_vel=torch.tensor([[0.5, 0.2, 0.9], [0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.3, -0.4, 0.0]]),
     )
-    r = REWARDS["tracking_lin_vel"](s)
+    r = term("tracking_lin_vel", s)
     close(r, [1.0, math.exp(-0.5 / sigma), 1.0, math.exp(-0.25 / sigma)])
 
 
 def test_tracking_ang_vel():
-    sigma = make_state().cfg.rewards.tracking_sigma
+    sigma = make_state().cfg.rewards.params.tracking_lin_vel.sigma
     s = make_state(
         commands=torch.tensor([[0.0, 0.0, 0.5, 0.0], [0.0, 0.0, 0.5, 0.0], [1.0, 0.0, -1.0, 0.0], [0.0] * 4]),
         base_ang_vel=torch.tensor([[3.0, -2.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.0, 0.0]]),
     )
-    close(REWARDS["tracking_ang_vel"](s), [1.0, math.exp(-0.25 / sigma), math.exp(-2.25 / sigma), 1.0])
+    close(term("tracking_ang_vel", s), [1.0, math.exp(-0.25 / sigma), math.exp(-2.25 / sigma), 1.0])
 
 
 def test_feet_air_time():
     cfg = make_state().cfg
-    target, thr = cfg.rewards.feet_air_time_target, cfg.commands.small_command_threshold
+    target, thr = cfg.rewards.params.feet_air_time.target, cfg.commands.small_command_threshold
     assert target == 0.5 and thr == 0.1
     air = torch.tensor([[0.8, 0.1, 0.3, 0.9]]).repeat(N, 1)
     first = torch.tensor([[1.0, 0.0, 1.0, 0.0]]).repeat(N, 1)  # feet 0 and 2 touch down this step
@@ -121,15 +127,15 @@ def test_feet_air_time():
         ),
     )
     expected_moving = (0.8 - target) + (0.3 - target)  # only touch-down feet count
-    close(REWARDS["feet_air_time"](s), [expected_moving, 0.0, 0.0, expected_moving])
+    close(term("feet_air_time", s), [expected_moving, 0.0, 0.0, expected_moving])
     # no foot touching down: no reward even when walking
     s.feet_first_contact = torch.zeros(N, FEET)
-    close(REWARDS["feet_air_time"](s), [0.0] * N)
+    close(term("feet_air_time", s), [0.0] * N)
 
 
 def test_feet_clearance():
     cfg = make_state().cfg
-    target = cfg.rewards.feet_clearance_target
+    target = cfg.rewards.params.feet_clearance.target
     assert target == 0.08
     walk = torch.tensor([[0.5, 0.0, 0.0, 0.0]]).repeat(N, 1)
     pos = torch.zeros(N, FEET, 3)
@@ -139,20 +145,20 @@ def test_feet_clearance():
     pos[2, 2, 2] = 0.02  # low but in stance (not moving)
     pos[3, :, 2], vel[3, :, 0] = 0.05, 0.5  # every foot a little low
     s = make_state(feet_pos=pos, feet_vel=vel, commands=walk)
-    close(REWARDS["feet_clearance"](s), [(target - 0.03) ** 2 * 1.0, 0.0, 0.0, 4 * (target - 0.05) ** 2 * 0.5])
+    close(term("feet_clearance", s), [(target - 0.03) ** 2 * 1.0, 0.0, 0.0, 4 * (target - 0.05) ** 2 * 0.5])
     s.commands = torch.zeros(N, 4)  # the command is to stand: nothing
-    close(REWARDS["feet_clearance"](s), [0.0] * N)
+    close(term("feet_clearance", s), [0.0] * N)
 
 
 # ============================================================================ regularisation
 def test_lin_vel_z():
     s = make_state(base_lin_vel=torch.tensor([[1.0, 2.0, 0.5], [0.0, 0.0, -2.0], [3.0, 3.0, 0.0], [0.0, 0.0, 0.1]]))
-    close(REWARDS["lin_vel_z"](s), [0.25, 4.0, 0.0, 0.01])
+    close(term("lin_vel_z", s), [0.25, 4.0, 0.0, 0.01])
 
 
 def test_ang_vel_xy():
     s = make_state(base_ang_vel=torch.tensor([[0.3, 0.4, 5.0], [0.0, 0.0, 2.0], [-1.0, 0.0, 0.0], [1.0, 2.0, 0.0]]))
-    close(REWARDS["ang_vel_xy"](s), [0.25, 0.0, 1.0, 5.0])
+    close(term("ang_vel_xy", s), [0.25, 0.0, 1.0, 5.0])
 
 
 def test_orientation_upright_and_tilted():
@@ -166,14 +172,14 @@ def test_orientation_upright_and_tilted():
         ]
     )
     s = make_state(projected_gravity=projected_gravity(quats))
-    close(REWARDS["orientation"](s), [0.0, math.sin(theta) ** 2, math.sin(theta) ** 2, 0.0])
+    close(term("orientation", s), [0.0, math.sin(theta) ** 2, math.sin(theta) ** 2, 0.0])
 
 
 def test_base_height():
-    target = make_state().cfg.rewards.base_height_target
+    target = make_state().cfg.rewards.params.base_height.target
     z = torch.tensor([target, target - 0.05, target + 0.1, 0.0])
     s = make_state(base_pos=torch.stack([torch.ones(N), -torch.ones(N), z], dim=1))
-    close(REWARDS["base_height"](s), [0.0, 0.05**2, 0.1**2, target**2])
+    close(term("base_height", s), [0.0, 0.05**2, 0.1**2, target**2])
 
 
 @pytest.mark.parametrize("name,field", [("torques", "torques"), ("dof_vel", "dof_vel")])
@@ -182,7 +188,7 @@ def test_sum_of_squares_terms(name, field):
     x[1, 0], x[1, 5] = 3.0, -4.0
     x[2] = 0.5
     s = make_state(**{field: x})
-    close(REWARDS[name](s), [0.0, 25.0, A * 0.25, 0.0])
+    close(term(name, s), [0.0, 25.0, A * 0.25, 0.0])
 
 
 def test_dof_acc():
@@ -193,7 +199,7 @@ def test_dof_acc():
     cur[2] = 1.0  # constant velocity: no acceleration
     cur[3, :2] = torch.tensor([0.02, -0.04])
     s = make_state(dof_vel=cur, last_dof_vel=last)
-    close(REWARDS["dof_acc"](s), [0.0, (0.1 / DT) ** 2, 0.0, (0.02 / DT) ** 2 + (0.04 / DT) ** 2])
+    close(term("dof_acc", s), [0.0, (0.1 / DT) ** 2, 0.0, (0.02 / DT) ** 2 + (0.04 / DT) ** 2])
 
 
 def test_action_rate():
@@ -203,7 +209,7 @@ def test_action_rate():
     a[1, 0], la[1, 0] = 0.5, -0.5
     a[2, :3] = 2.0
     s = make_state(actions=a, last_actions=la)
-    close(REWARDS["action_rate"](s), [0.0, 1.0, 12.0, 0.0])
+    close(term("action_rate", s), [0.0, 1.0, 12.0, 0.0])
 
 
 def test_collision_counts_links_above_threshold():
@@ -213,19 +219,19 @@ def test_collision_counts_links_above_threshold():
     f[2] = 100.0
     f[3, 7] = thr + 1e-3
     s = make_state(penalized_contact_force=f)
-    close(REWARDS["collision"](s), [0.0, 2.0, float(PEN), 1.0])
+    close(term("collision", s), [0.0, 2.0, float(PEN), 1.0])
 
 
 def test_collision_force_saturates_per_link():
     s = make_state(penalized_contact_force=torch.zeros(N, PEN))
     f_sat = 20.0
-    s.cfg.rewards.collision_force_saturation = f_sat
+    s.cfg.rewards.params.collision_force.saturation = f_sat
     f = torch.zeros(N, PEN)
     f[1, 0] = 5.0  # a graze: a quarter
     f[2, :3] = torch.tensor([f_sat, 2 * f_sat, 500.0])  # hard contacts count one each
     f[3] = f_sat / 2
     s.penalized_contact_force = f
-    close(REWARDS["collision_force"](s), [0.0, 0.25, 3.0, PEN / 2])
+    close(term("collision_force", s), [0.0, 0.25, 3.0, PEN / 2])
 
 
 def test_termination_only_for_non_timeout_resets():
@@ -233,7 +239,7 @@ def test_termination_only_for_non_timeout_resets():
         reset_buf=torch.tensor([True, True, False, False]),
         time_out_buf=torch.tensor([False, True, False, True]),
     )
-    r = REWARDS["termination"](s)
+    r = term("termination", s)
     assert r.dtype == torch.float32
     close(r, [1.0, 0.0, 0.0, 0.0])
 
@@ -248,7 +254,7 @@ def test_dof_pos_limits():
     pos[2, 1] = lo[1] - 0.2
     pos[3] = hi + 0.1  # every joint over
     s.dof_pos = pos
-    close(REWARDS["dof_pos_limits"](s), [0.0, 0.0, 0.5, A * 0.1])
+    close(term("dof_pos_limits", s), [0.0, 0.0, 0.5, A * 0.1])
 
 
 def test_dof_pos_limits_per_joint_limits():
@@ -256,7 +262,7 @@ def test_dof_pos_limits_per_joint_limits():
     limits = torch.stack([-torch.arange(1, A + 1.0) * 0.1, torch.arange(1, A + 1.0) * 0.1], dim=1)
     pos = torch.full((1, A), 0.25)  # inside for joints 2.. (limit >= 0.3), over by 0.15 and 0.05 for joints 0, 1
     s = make_state(n=1, dof_pos=pos, dof_pos_soft_limits=limits)
-    close(REWARDS["dof_pos_limits"](s), [0.15 + 0.05])
+    close(term("dof_pos_limits", s), [0.15 + 0.05])
 
 
 def test_stand_still_only_when_standing():
@@ -272,10 +278,10 @@ def test_stand_still_only_when_standing():
             [0.0, 0.2, 0.0, 0.0],  # walking sideways
         ]
     )
-    close(REWARDS["stand_still"](s), [0.5, 0.0, 0.5, 0.0])
+    close(term("stand_still", s), [0.5, 0.0, 0.5, 0.0])
     # at the default pose there is nothing to penalise
     s.dof_pos = s.default_dof_pos.repeat(N, 1)
-    close(REWARDS["stand_still"](s), [0.0] * N)
+    close(term("stand_still", s), [0.0] * N)
 
 
 KNOWN_ANSWER_TESTS = {
@@ -323,7 +329,7 @@ def test_reward_is_pure(name):
     s = random_state(seed=7)
     before = {k: v.clone() for k, v in vars(s).items() if isinstance(v, torch.Tensor)}
     cfg_before = class_to_dict(s.cfg)
-    r = REWARDS[name](s)
+    r = term(name, s)
     assert r.shape == (N,) and r.dtype == torch.float32 and torch.isfinite(r).all()
     for k, v in before.items():
         assert torch.equal(getattr(s, k), v), f"{name} mutated {k}"
@@ -332,34 +338,34 @@ def test_reward_is_pure(name):
     r.add_(123.0)
     for k, v in before.items():
         assert torch.equal(getattr(s, k), v), f"{name} returns a view of {k}"
-    torch.testing.assert_close(REWARDS[name](s), r - 123.0)
+    torch.testing.assert_close(term(name, s), r - 123.0)
 
 
 # ============================================================================ resolution and table
 def test_resolve_unknown_term_raises_naming_it():
     with pytest.raises(KeyError, match="bogus"):
-        resolve_reward_terms({"tracking_lin_vel": 1.0, "bogus": 2.0}, DT)
+        resolve_reward_terms({"tracking_lin_vel": 1.0, "bogus": 2.0}, DT, PARAMS)
 
 
 def test_resolve_drops_zero_scales_and_multiplies_by_dt():
     scales = {"tracking_lin_vel": 1.5, "collision": -1.0, "termination": -0.0, "orientation": 0.0, "torques": -2e-4}
-    terms = resolve_reward_terms(scales, DT)
+    terms = resolve_reward_terms(scales, DT, PARAMS)
     assert list(terms) == ["tracking_lin_vel", "collision", "torques"]
     for name, (fn, scaled) in terms.items():
-        assert fn is REWARDS[name]
+        assert getattr(fn, "func", fn) is REWARDS[name]  # a term with parameters comes bound to them
         assert scaled == pytest.approx(scales[name] * DT)
 
 
 def test_resolve_go2_config():
     scales = class_to_dict(instantiate(Go2FlatCfg).rewards.scales)
-    terms = resolve_reward_terms(scales, DT)
+    terms = resolve_reward_terms(scales, DT, PARAMS)
     assert set(terms) == {k for k, v in scales.items() if v != 0.0}
     assert "dof_pos_limits" in terms and "termination" not in terms
     assert terms["dof_pos_limits"][1] == pytest.approx(-10.0 * DT)
 
 
 def test_format_reward_table_lists_terms():
-    terms = resolve_reward_terms({"tracking_lin_vel": 1.0, "collision": -2.5, "orientation": 0.0}, DT)
+    terms = resolve_reward_terms({"tracking_lin_vel": 1.0, "collision": -2.5, "orientation": 0.0}, DT, PARAMS)
     table = format_reward_table(terms, DT).splitlines()
     assert "reward term" in table[0]
     assert len(table) == 1 + len(terms)
@@ -367,3 +373,53 @@ def test_format_reward_table_lists_terms():
     assert set(rows) == {"tracking_lin_vel", "collision"}
     assert rows["collision"] == pytest.approx([-2.5, -2.5 * DT])
     assert rows["tracking_lin_vel"] == pytest.approx([1.0, DT])
+
+
+# ============================================================================ parameters
+def test_a_parameter_set_in_the_config_reaches_the_term():
+    s = make_state(commands=torch.tensor([[1.0, 0.0, 0.0, 0.0]]).repeat(N, 1))  # 1 m/s asked, standing still
+    s.cfg.rewards.params.tracking_lin_vel.sigma = 0.25
+    close(term("tracking_lin_vel", s), [math.exp(-1.0 / 0.25)] * N)
+    s.cfg.rewards.params.tracking_lin_vel.sigma = 2.0
+    close(term("tracking_lin_vel", s), [math.exp(-1.0 / 2.0)] * N)
+    scaled = resolve_reward_terms({"tracking_lin_vel": 1.0}, DT, class_to_dict(s.cfg.rewards.params))
+    close(scaled["tracking_lin_vel"][0](s), [math.exp(-1.0 / 2.0)] * N)
+
+
+def test_a_missing_or_unknown_parameter_is_refused_naming_it():
+    params = {**PARAMS, "tracking_lin_vel": {}}
+    with pytest.raises(KeyError, match=r"rewards.params.tracking_lin_vel: missing parameter\(s\) \['sigma'\]"):
+        resolve_reward_terms({"tracking_lin_vel": 1.0}, DT, params)
+    params = {**PARAMS, "tracking_lin_vel": {"sigma": 0.25, "sigmaa": 1.0}}
+    with pytest.raises(KeyError, match="unknown parameter.*sigmaa"):
+        resolve_reward_terms({"tracking_lin_vel": 1.0}, DT, params)
+    with pytest.raises(KeyError, match="rewards.params.*bogus"):
+        resolve_reward_terms({"collision": 1.0}, DT, {"bogus": {"x": 1.0}})
+
+
+def test_terms_without_parameters_come_unbound_and_zero_scales_need_none():
+    terms = resolve_reward_terms({"collision": -1.0, "tracking_lin_vel": 0.0}, DT, {})
+    assert terms["collision"][0] is REWARDS["collision"] and "tracking_lin_vel" not in terms
+
+
+def test_a_duplicate_term_name_is_refused():
+    from legged_traverse.envs.rewards import reward
+    from legged_traverse.envs.terms import DuplicateTermError
+
+    def collision(s):
+        return torch.zeros(1)
+
+    before = dict(REWARDS)
+    with pytest.raises(DuplicateTermError, match="reward term 'collision' registered twice"):
+        reward(collision)
+    assert dict(REWARDS) == before and REWARDS["collision"] is not collision
+
+
+def test_an_old_reward_key_still_sets_the_moved_parameter():
+    from legged_traverse.utils.config import set_dotted
+
+    cfg = instantiate(Go2FlatCfg)
+    set_dotted(cfg, "rewards.tracking_sigma", 0.5)
+    assert cfg.rewards.params.tracking_lin_vel.sigma == 0.5 and cfg.rewards.params.tracking_ang_vel.sigma == 0.5
+    set_dotted(cfg, "rewards.collision_force_saturation", 40.0)
+    assert cfg.rewards.params.collision_force.saturation == 40.0

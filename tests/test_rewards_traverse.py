@@ -10,8 +10,9 @@ import pytest
 import torch
 
 from legged_traverse.envs import rewards as base_rewards
-from legged_traverse.envs.rewards import REWARDS, reward
+from legged_traverse.envs.rewards import REWARDS, bound_reward, reward
 from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS, Go2FlatCfg
+from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.math import quat_from_angle_axis
 
 MODULE = "legged_traverse.tasks.traverse.rewards"
@@ -42,19 +43,26 @@ def rt():
     return types.SimpleNamespace(module=importlib.import_module(MODULE))
 
 
-def make_cfg(**rewards_overrides) -> types.SimpleNamespace:
-    rewards = dict(
-        goal_velocity_k_positive=1.0,
-        goal_velocity_k_negative=-3.0,
-        yaw_tracking_k=4.0,
-        hip_guide_weight=0.5,
-        hip_natural_weight=0.5,
+def make_cfg(
+    k_positive: float = 1.0,
+    k_negative: float = -3.0,
+    yaw_k: float = 4.0,
+    guide_weight: float = 0.5,
+    natural_weight: float = 0.5,
+) -> types.SimpleNamespace:
+    """A config with the traverse terms' parameters (``rewards.params``), the paper's by default."""
+    ns = types.SimpleNamespace
+    params = ns(
+        goal_velocity=ns(k_positive=k_positive, k_negative=k_negative),
+        yaw_tracking=ns(k=yaw_k),
+        hip_position=ns(guide_weight=guide_weight, natural_weight=natural_weight),
     )
-    rewards.update(rewards_overrides)
-    return types.SimpleNamespace(
-        rewards=types.SimpleNamespace(**rewards),
-        commands=types.SimpleNamespace(small_command_threshold=0.1),
-    )
+    return ns(rewards=ns(params=params), commands=ns(small_command_threshold=0.1))
+
+
+def term(name: str, s) -> torch.Tensor:
+    """Reward term ``name`` on state ``s``, with its parameters from ``s.cfg.rewards.params``."""
+    return bound_reward(name, class_to_dict(s.cfg.rewards.params))(s)
 
 
 def yaw_quat(yaw) -> torch.Tensor:
@@ -179,7 +187,7 @@ def test_goal_velocity_known_answers(rt):
         base_lin_vel=lin,
         base_quat=yaw_quat(torch.tensor([c[2] for c in cases])),
     )
-    r = REWARDS["goal_velocity"](s)
+    r = term("goal_velocity", s)
     assert torch.isfinite(r).all()
     close(r, [c[3] for c in cases])
 
@@ -187,12 +195,12 @@ def test_goal_velocity_known_answers(rt):
 def test_goal_velocity_reads_the_gains_and_yaw_rate_is_ignored(rt):
     s = make_state(
         3,
-        cfg=make_cfg(goal_velocity_k_positive=2.0, goal_velocity_k_negative=-5.0),
+        cfg=make_cfg(k_positive=2.0, k_negative=-5.0),
         commands=torch.tensor([[1.0, 0.0, 0.9, 0.0], [1.0, 0.0, -0.9, 0.0], [1.0, 0.0, 0.0, 0.0]]),
         base_lin_vel=torch.tensor([[0.25, 0.0, 0.0], [-0.5, 0.0, 0.0], [3.0, 0.0, 0.0]]),
         base_ang_vel=torch.tensor([[0.0, 0.0, 2.0], [1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]),
     )
-    close(REWARDS["goal_velocity"](s), [2.0 * 0.25, -5.0 * 0.5, 2.0])
+    close(term("goal_velocity", s), [2.0 * 0.25, -5.0 * 0.5, 2.0])
 
 
 def test_goal_velocity_uses_the_yaw_of_a_tilted_base(rt):
@@ -204,7 +212,7 @@ def test_goal_velocity_uses_the_yaw_of_a_tilted_base(rt):
         base_lin_vel=torch.tensor([[0.5, 0.0, 0.0]]),
         base_quat=pitch,
     )
-    close(REWARDS["goal_velocity"](s), [1.0])
+    close(term("goal_velocity", s), [1.0])
 
 
 def test_yaw_tracking(rt):
@@ -212,15 +220,15 @@ def test_yaw_tracking(rt):
         commands=torch.tensor([[0.0, 0.0, 0.5, 0.0], [0.0, 0.0, 0.5, 0.0], [0.8, 0.0, -0.5, 1.0], [0.0] * 4]),
         base_ang_vel=torch.tensor([[2.0, -1.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, -0.5]]),
     )
-    close(REWARDS["yaw_tracking"](s), [1.0, math.exp(-4 * 0.5), math.exp(-4 * 0.5), math.exp(-4 * 0.5)])
-    s.cfg = make_cfg(yaw_tracking_k=2.0)
-    close(REWARDS["yaw_tracking"](s), [1.0, math.exp(-1.0), math.exp(-1.0), math.exp(-1.0)])
+    close(term("yaw_tracking", s), [1.0, math.exp(-4 * 0.5), math.exp(-4 * 0.5), math.exp(-4 * 0.5)])
+    s.cfg = make_cfg(yaw_k=2.0)
+    close(term("yaw_tracking", s), [1.0, math.exp(-1.0), math.exp(-1.0), math.exp(-1.0)])
 
 
 def test_hip_position_zero_at_the_go2_default(rt):
     hips = GO2_DEFAULT[0, HIP_IDX]
     assert hips.tolist() == pytest.approx([0.1, -0.1, 0.1, -0.1])  # FL, FR, RL, RR: +left / -right
-    close(REWARDS["hip_position"](make_state()), [0.0] * N)
+    close(term("hip_position", make_state()), [0.0] * N)
 
 
 def test_hip_position_known_values(rt):
@@ -239,12 +247,12 @@ def test_hip_position_known_values(rt):
     )
     dof[3, [1, 2, 4, 11]] += torch.tensor([0.5, -0.4, 0.3, 0.2])  # thighs and calves do not count
     s = make_state(dof_pos=dof)
-    close(REWARDS["hip_position"](s), [0.5 * 0.08 + 0.5 * 0.04, 0.5 * 0.16, 0.5 * 0.32 + 0.5 * 0.16, 0.0])
+    close(term("hip_position", s), [0.5 * 0.08 + 0.5 * 0.04, 0.5 * 0.16, 0.5 * 0.32 + 0.5 * 0.16, 0.0])
     # the two weights are read from the config
-    s.cfg = make_cfg(hip_guide_weight=1.0, hip_natural_weight=0.0)
-    close(REWARDS["hip_position"](s), [0.08, 0.0, 0.32, 0.0])
-    s.cfg = make_cfg(hip_guide_weight=0.0, hip_natural_weight=2.0)
-    close(REWARDS["hip_position"](s), [0.08, 0.32, 0.32, 0.0])
+    s.cfg = make_cfg(guide_weight=1.0, natural_weight=0.0)
+    close(term("hip_position", s), [0.08, 0.0, 0.32, 0.0])
+    s.cfg = make_cfg(guide_weight=0.0, natural_weight=2.0)
+    close(term("hip_position", s), [0.08, 0.32, 0.32, 0.0])
 
 
 def test_hip_position_follows_hip_dof_idx(rt):
@@ -255,7 +263,7 @@ def test_hip_position_follows_hip_dof_idx(rt):
     dof = default.repeat(2, 1)
     dof[1, 9] += 0.2  # FL +0.2 -> 0.5 * 0.08 + 0.5 * 0.04
     s = make_state(2, hip_dof_idx=idx, default_dof_pos=default, dof_pos=dof)
-    close(REWARDS["hip_position"](s), [0.0, 0.06])
+    close(term("hip_position", s), [0.0, 0.06])
 
 
 def test_collision_links_counts_flagged_links(rt):
@@ -263,7 +271,7 @@ def test_collision_links_counts_flagged_links(rt):
     labels[1, 0] = True  # base
     labels[2, [1, 5, 9, 13]] = True
     labels[3] = True
-    r = REWARDS["collision_links"](make_state(collision_labels=labels))
+    r = term("collision_links", make_state(collision_labels=labels))
     assert r.dtype == torch.float32
     close(r, [0.0, 1.0, 4.0, float(LINKS)])
 
@@ -273,7 +281,7 @@ def test_overspeed_penalises_only_speed_above_the_command(rt):
     cmd[:, 0] = torch.tensor([0.5, 0.5, 0.5, 0.05])  # the last is a standing command
     vel = torch.zeros(N, 3)
     vel[:, 0] = torch.tensor([0.3, 0.5, 1.5, 1.0])
-    close(REWARDS["overspeed"](make_state(commands=cmd, base_lin_vel=vel)), [0.0, 0.0, 1.0, 0.0])
+    close(term("overspeed", make_state(commands=cmd, base_lin_vel=vel)), [0.0, 0.0, 1.0, 0.0])
 
 
 def test_overspeed_measures_speed_along_the_commanded_heading(rt):
@@ -281,7 +289,7 @@ def test_overspeed_measures_speed_along_the_commanded_heading(rt):
     cmd[:, 0], cmd[:, 3] = 0.5, math.pi / 3  # heading 60 degrees off the base's yaw (0)
     vel = torch.zeros(2, 3)
     vel[:, 0] = torch.tensor([1.0, 2.0])  # along the heading: 0.5 and 1.0
-    close(REWARDS["overspeed"](make_state(2, commands=cmd, base_lin_vel=vel)), [0.0, 0.25])
+    close(term("overspeed", make_state(2, commands=cmd, base_lin_vel=vel)), [0.0, 0.25])
 
 
 # ============================================================================ regularisation
@@ -291,7 +299,7 @@ def test_delta_torques(rt):
     tau[1, 0], last[1, 0] = 3.0, -1.0  # Δ = 4
     tau[2, :2] = torch.tensor([1.0, 2.0])  # Δ = (1, 2)
     last[3] = 0.5
-    close(REWARDS["delta_torques"](make_state(torques=tau, last_torques=last)), [0.0, 16.0, 5.0, A * 0.25])
+    close(term("delta_torques", make_state(torques=tau, last_torques=last)), [0.0, 16.0, 5.0, A * 0.25])
 
 
 def test_action_rate_norm(rt):
@@ -300,7 +308,7 @@ def test_action_rate_norm(rt):
     a[1, 0], a[1, 5] = 3.0, -4.0  # norm 5 (the square would be 25)
     a[2] = 0.5
     la[3, 2] = 2.0
-    close(REWARDS["action_rate_norm"](make_state(actions=a, last_actions=la)), [0.0, 5.0, 0.5 * math.sqrt(A), 2.0])
+    close(term("action_rate_norm", make_state(actions=a, last_actions=la)), [0.0, 5.0, 0.5 * math.sqrt(A), 2.0])
 
 
 def test_dof_error_over_all_joints(rt):
@@ -309,7 +317,7 @@ def test_dof_error_over_all_joints(rt):
     dev[2, [1, 2, 10]] = torch.tensor([0.1, -0.2, 0.2])  # thigh and calves count too
     dev[3] = -0.1
     s = make_state(dof_pos=GO2_DEFAULT + dev)
-    close(REWARDS["dof_error"](s), [0.0, 0.09, 0.09, A * 0.01])
+    close(term("dof_error", s), [0.0, 0.09, 0.09, A * 0.01])
 
 
 def test_feet_stumble(rt):
@@ -320,7 +328,7 @@ def test_feet_stumble(rt):
     f[4, 3] = torch.tensor([0.0, -41.0, -10.0])  # sign of either component does not matter
     f[5, :2] = torch.tensor([5.0, 0.0, 0.0])  # two feet against a wall with no vertical load: still 1
     f[6, 1] = torch.tensor([-24.0, 7.0, 6.0])  # |F_hor| = 25 > 24
-    r = REWARDS["feet_stumble"](make_state(7, feet_force=f))
+    r = term("feet_stumble", make_state(7, feet_force=f))
     assert r.dtype == torch.float32
     close(r, [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0])
 
@@ -329,7 +337,7 @@ def test_goal_reached_pays_on_the_crossing_step_unless_it_is_a_failure(rt):
     crossed = torch.tensor([False, True, True, True, True])
     reset = torch.tensor([False, False, True, True, True])
     time_out = torch.tensor([False, False, True, False, False])
-    r = REWARDS["goal_reached"](make_state(5, goal_crossed=crossed, reset_buf=reset, time_out_buf=time_out))
+    r = term("goal_reached", make_state(5, goal_crossed=crossed, reset_buf=reset, time_out_buf=time_out))
     assert r.dtype == torch.float32
     # crossed on a walking step, on the time-out step (pays), and on two failing steps (a fall, a lane exit: no pay)
     close(r, [0.0, 1.0, 1.0, 0.0, 0.0])
@@ -342,7 +350,7 @@ def test_new_terms_are_pure(rt, name, seed):
     s = random_state(seed)
     before = {k: v.clone() for k, v in vars(s).items() if isinstance(v, torch.Tensor)}
     cfg_before = {k: dict(vars(v)) for k, v in vars(s.cfg).items()}
-    fn = REWARDS[name]
+    fn = bound_reward(name, class_to_dict(s.cfg.rewards.params))
     r = fn(s)
     assert r.shape == (N,) and r.dtype == torch.float32 and torch.isfinite(r).all()
     for k, v in before.items():

@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 import os
 
+from legged_traverse.utils.config import moved_key
+
 RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "resources")
 
 
@@ -97,13 +99,30 @@ class LeggedRobotCfg:
             stand_still = -0.0
             dof_pos_limits = -0.0
 
+        class params:
+            """Each term's keyword parameters, by term name (the term's scale is in ``scales``); every parameter a
+            term takes must be given here, for the terms with a non-zero scale."""
+
+            class tracking_lin_vel:
+                sigma = 0.25
+
+            class tracking_ang_vel:
+                sigma = 0.25
+
+            class feet_air_time:
+                target = 0.5  # [s]
+
+            class feet_clearance:
+                target = 0.08  # [m] height of a swinging foot's centre
+
+            class base_height:
+                target = 0.3  # [m]
+
+            class collision_force:
+                saturation = 20.0  # [N] a penalised link's contact force at which the term counts 1
+
         only_positive_rewards = True  # clip the summed reward at zero (helps early training)
-        tracking_sigma = 0.25
-        soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises
-        base_height_target = 0.3
-        feet_air_time_target = 0.5  # [s]
-        feet_clearance_target = 0.08  # [m] height of a swinging foot's centre (feet_clearance)
-        collision_force_saturation = 20.0  # [N] a penalised link's contact force at which collision_force counts 1
+        soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises (the env's soft limits)
 
     class normalization:
         class obs_scales:
@@ -143,6 +162,14 @@ class LeggedRobotCfg:
         njmax = 256  # constraint rows per world
         use_cuda_graph = True  # on CUDA devices
         overflow_check_interval = 24  # env steps between reads of the overflow flags (a host sync)
+
+
+# Reward parameters that were settings of the rewards group before they became the terms' own (rewards.params).
+moved_key("rewards.tracking_sigma", "rewards.params.tracking_lin_vel.sigma", "rewards.params.tracking_ang_vel.sigma")
+moved_key("rewards.feet_air_time_target", "rewards.params.feet_air_time.target")
+moved_key("rewards.feet_clearance_target", "rewards.params.feet_clearance.target")
+moved_key("rewards.base_height_target", "rewards.params.base_height.target")
+moved_key("rewards.collision_force_saturation", "rewards.params.collision_force.saturation")
 
 
 class LeggedRobotCfgPPO:

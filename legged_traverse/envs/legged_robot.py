@@ -66,7 +66,9 @@ class LeggedRobot(VecEnv):
 
         self._init_indices()
         self._init_buffers()
-        self.reward_terms = resolve_reward_terms(class_to_dict(cfg.rewards.scales), self.policy_dt)
+        self.reward_terms = resolve_reward_terms(
+            class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)
+        )
         if verbose:
             print(format_reward_table(self.reward_terms, self.policy_dt))
         self.obs_groups = self._make_observation_groups()

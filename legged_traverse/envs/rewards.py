@@ -1,12 +1,14 @@
 """Reward terms: each a pure function of the env state, registered under the name used in the config.
 
-A term reads the env's state buffers (``base_lin_vel``, ``dof_pos``, ``commands``, …) and the parameters in
-``env.cfg.rewards``; it never mutates state (state such as air time is updated once per step by the env). A
-config line ``rewards.scales.<name> = w`` multiplies the term by ``w * dt``; a zero scale removes the term and an
-unknown name is an error at start-up.
+A term reads the env's state buffers (``base_lin_vel``, ``dof_pos``, ``commands``, …) and its own keyword
+parameters; it never mutates state (state such as air time is updated once per step by the env). A config line
+``rewards.scales.<name> = w`` multiplies the term by ``w * dt``; a zero scale removes the term and an unknown name is
+an error at start-up. The parameters are set next to the scale, in ``rewards.params.<name>`` (e.g.
+``rewards.params.tracking_lin_vel.sigma``), and bound once at start-up (:func:`resolve_reward_terms`); a missing or
+unknown parameter is an error there too.
 
-Every function takes ``s`` (anything with the attributes it reads — the env, or a namespace in tests) and
-returns a tensor of shape (num_envs,).
+Every function takes ``s`` (anything with the attributes it reads — the env, or a namespace in tests) and its
+parameters, and returns a tensor of shape (num_envs,).
 """
 
 from __future__ import annotations
@@ -15,28 +17,49 @@ from typing import Callable
 
 import torch
 
-RewardFn = Callable[[object], torch.Tensor]
-REWARDS: dict[str, RewardFn] = {}
+from legged_traverse.envs.terms import TermRegistry, bind_params
+
+RewardFn = Callable[..., torch.Tensor]
+REWARDS: TermRegistry[RewardFn] = TermRegistry("reward")
 
 
 def reward(fn: RewardFn) -> RewardFn:
-    """Register ``fn`` as the reward term of the same name."""
-    if fn.__name__ in REWARDS:
-        raise ValueError(f"reward {fn.__name__!r} registered twice")
-    REWARDS[fn.__name__] = fn
-    return fn
-
-
-def resolve_reward_terms(scales: dict[str, float], dt: float) -> dict[str, tuple[RewardFn, float]]:
-    """Map each non-zero scale to (function, scale * dt).
+    """Register ``fn`` as the reward term of the same name.
 
     Raises:
-        KeyError: for a scale whose name is not a registered reward.
+        DuplicateTermError: if the name is taken.
     """
-    unknown = sorted(set(scales) - set(REWARDS))
-    if unknown:
-        raise KeyError(f"unknown reward term(s) {unknown}; known terms: {sorted(REWARDS)}")
-    return {name: (REWARDS[name], float(scale) * dt) for name, scale in scales.items() if scale != 0.0}
+    return REWARDS.add(fn.__name__, fn)
+
+
+def bound_reward(name: str, params: dict[str, dict]) -> Callable[[object], torch.Tensor]:
+    """The reward term ``name`` with its parameters bound from ``params`` (term name to its parameters).
+
+    Raises:
+        KeyError: an unknown term, or a parameter missing or unknown.
+    """
+    REWARDS.lookup([name], "rewards.scales")
+    return bind_params(REWARDS[name], params.get(name), f"rewards.params.{name}")
+
+
+def resolve_reward_terms(
+    scales: dict[str, float], dt: float, params: dict[str, dict] | None = None
+) -> dict[str, tuple[Callable, float]]:
+    """Map each non-zero scale to (term with its parameters bound, scale * dt).
+
+    Args:
+        scales: ``rewards.scales`` as a dict.
+        dt: The policy step [s].
+        params: ``rewards.params`` as a dict: term name to its parameters. Terms with a zero scale may have some.
+
+    Raises:
+        KeyError: for a scale or parameter group whose name is not a registered reward, or a term whose parameters
+            are missing or unknown.
+    """
+    params = params or {}
+    REWARDS.lookup(scales, "rewards.scales")
+    REWARDS.lookup(params, "rewards.params")
+    return {name: (bound_reward(name, params), float(scale) * dt) for name, scale in scales.items() if scale != 0.0}
 
 
 def format_reward_table(terms: dict[str, tuple[RewardFn, float]], dt: float) -> str:
@@ -49,37 +72,37 @@ def format_reward_table(terms: dict[str, tuple[RewardFn, float]], dt: float) -> 
 
 # --------------------------------------------------------------------------- task
 @reward
-def tracking_lin_vel(s) -> torch.Tensor:
-    """exp(-|v_xy - v_cmd|² / σ) in the base frame."""
+def tracking_lin_vel(s, sigma: float) -> torch.Tensor:
+    """exp(-|v_xy - v_cmd|² / σ) in the base frame, σ = ``sigma``."""
     err = torch.sum(torch.square(s.commands[:, :2] - s.base_lin_vel[:, :2]), dim=1)
-    return torch.exp(-err / s.cfg.rewards.tracking_sigma)
+    return torch.exp(-err / sigma)
 
 
 @reward
-def tracking_ang_vel(s) -> torch.Tensor:
-    """exp(-(ω_z - ω_cmd)² / σ)."""
+def tracking_ang_vel(s, sigma: float) -> torch.Tensor:
+    """exp(-(ω_z - ω_cmd)² / σ), σ = ``sigma``."""
     err = torch.square(s.commands[:, 2] - s.base_ang_vel[:, 2])
-    return torch.exp(-err / s.cfg.rewards.tracking_sigma)
+    return torch.exp(-err / sigma)
 
 
 @reward
-def feet_air_time(s) -> torch.Tensor:
-    """Σ (air time − target) over feet touching down this step; zero when the command is to stand."""
-    air = torch.sum((s.feet_air_time_at_touchdown - s.cfg.rewards.feet_air_time_target) * s.feet_first_contact, dim=1)
+def feet_air_time(s, target: float) -> torch.Tensor:
+    """Σ (air time − ``target`` [s]) over feet touching down this step; zero when the command is to stand."""
+    air = torch.sum((s.feet_air_time_at_touchdown - target) * s.feet_first_contact, dim=1)
     moving = torch.norm(s.commands[:, :2], dim=1) > s.cfg.commands.small_command_threshold
     return air * moving
 
 
 @reward
-def feet_clearance(s) -> torch.Tensor:
+def feet_clearance(s, target: float) -> torch.Tensor:
     """Σ over feet of max(target − z, 0)² · |v_xy|: a foot moving forward or sideways below the target height.
 
     ``z`` is the height of the foot centre above the floor (``feet_pos[..., 2]``, world frame), ``v_xy`` its horizontal
-    speed (``feet_vel``), the target ``cfg.rewards.feet_clearance_target``. A foot in stance barely moves, so only
+    speed (``feet_vel``), ``target`` [m] the height wanted. A foot in stance barely moves, so only
     swinging feet count, and a foot above the target (or up on an obstacle) costs nothing. Returned positive; zero when
     the command is to stand. Not in legged_gym's defaults (scale 0).
     """
-    below = torch.clamp(s.cfg.rewards.feet_clearance_target - s.feet_pos[..., 2], min=0.0)
+    below = torch.clamp(target - s.feet_pos[..., 2], min=0.0)
     speed = torch.linalg.vector_norm(s.feet_vel[..., :2], dim=-1)
     moving = torch.norm(s.commands[:, :2], dim=1) > s.cfg.commands.small_command_threshold
     return torch.sum(torch.square(below) * speed, dim=1) * moving
@@ -103,8 +126,9 @@ def orientation(s) -> torch.Tensor:
 
 
 @reward
-def base_height(s) -> torch.Tensor:
-    return torch.square(s.base_pos[:, 2] - s.cfg.rewards.base_height_target)
+def base_height(s, target: float) -> torch.Tensor:
+    """(z − ``target``)² of the base [m²]."""
+    return torch.square(s.base_pos[:, 2] - target)
 
 
 @reward
@@ -134,16 +158,15 @@ def collision(s) -> torch.Tensor:
 
 
 @reward
-def collision_force(s) -> torch.Tensor:
+def collision_force(s, saturation: float) -> torch.Tensor:
     """Contact force on the penalised links, each link's share saturating at one:
-    ``sum_i min(|F_i| / F_sat, 1)`` with ``F_sat = cfg.rewards.collision_force_saturation`` [N].
+    ``sum_i min(|F_i| / F_sat, 1)`` with ``F_sat = saturation`` [N].
 
     Table III's collision term is "the forces applied to each link" (eq. 7). In newtons it would outweigh every other
     term at the first knock; saturated at ``F_sat`` a hard contact costs as much as in legged_gym's count of links in
     contact, a graze of a few newtons a fraction of it.
     """
-    f_sat = float(s.cfg.rewards.collision_force_saturation)
-    return torch.clamp(s.penalized_contact_force / f_sat, max=1.0).sum(dim=1)
+    return torch.clamp(s.penalized_contact_force / float(saturation), max=1.0).sum(dim=1)
 
 
 @reward

@@ -3,12 +3,18 @@
 A term is registered once under a name; the config names it (``rewards.scales.<name>``, an observation group's list,
 ``terminations.<name>``) and the env resolves the name at start-up. Registering a name twice is refused, so a task
 cannot silently replace another task's term.
+
+A term's settings are its keyword parameters, given in the config next to its scale (``rewards.params.<name>``,
+``terminations.<name>``) and bound once at start-up by :func:`bind_params`; a term reads no other config setting for
+them. ``fn(s, sigma)`` with ``rewards.params.tracking_lin_vel.sigma = 0.25`` is called as ``fn(s, sigma=0.25)``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from typing import Generic, TypeVar
+import functools
+import inspect
+from collections.abc import Callable, Iterator, Mapping
+from typing import Any, Generic, TypeVar
 
 T = TypeVar("T")
 
@@ -53,3 +59,30 @@ class TermRegistry(Mapping, Generic[T]):
 
     def __len__(self) -> int:
         return len(self._terms)
+
+
+def term_parameters(fn: Callable) -> list[str]:
+    """The names of ``fn``'s parameters after the state ``s``."""
+    return list(inspect.signature(fn).parameters)[1:]
+
+
+def bind_params(fn: Callable, params: dict[str, Any] | None, where: str) -> Callable:
+    """``fn`` with its parameters bound from ``params`` (``fn`` itself when it takes none).
+
+    Args:
+        fn: A term, ``fn(s, **params)``.
+        params: Parameter values by name (``None``: none given).
+        where: The config path of the parameters, for error messages (e.g. ``rewards.params.tracking_lin_vel``).
+
+    Raises:
+        KeyError: a parameter of ``fn`` is not given, or a given one is not a parameter of ``fn``.
+    """
+    params = dict(params or {})
+    wanted = term_parameters(fn)
+    unknown = sorted(set(params) - set(wanted))
+    if unknown:
+        raise KeyError(f"{where}: unknown parameter(s) {unknown}; the term takes {wanted or 'none'}")
+    missing = [p for p in wanted if p not in params]
+    if missing:
+        raise KeyError(f"{where}: missing parameter(s) {missing} (set them in the config)")
+    return functools.partial(fn, **params) if wanted else fn

@@ -7,6 +7,7 @@ import sys
 
 import legged_traverse
 from legged_traverse.registry import task_registry
+from legged_traverse.tasks.protocols import ObstacleTaskCfg
 from legged_traverse.utils.cli import apply_overrides, default_device, seed_everything
 from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
@@ -32,7 +33,7 @@ def evaluation_cfgs(args, configure=None):
     env_cfg, train_cfg = task_registry.make_cfgs(args.task)
     apply_overrides(env_cfg, train_cfg, args)
     configure_for_play(env_cfg)
-    if not hasattr(env_cfg, "obstacles"):
+    if not isinstance(env_cfg, ObstacleTaskCfg):
         raise ValueError(f"task {args.task!r} has no obstacles to evaluate")
     if args.speed <= 0.0:
         raise ValueError(f"--speed must be positive, got {args.speed}")

@@ -11,6 +11,7 @@ import os
 import numpy as np
 import torch
 
+from legged_traverse.tasks.protocols import CollisionTask, ObstacleTask
 from legged_traverse.utils.math import quat_rotate
 
 ENV_SPACING = 2.0  # [m] every env is its own world at the origin; recordings lay them side by side along y
@@ -65,9 +66,9 @@ class RerunRecorder:
 
     def _log_obstacles(self, env, step: int) -> None:
         """Obstacle meshes of envs that are new or were reset since the last step (geometry changes on reset)."""
-        course = getattr(env, "course", None)
-        if course is None:
+        if not isinstance(env, ObstacleTask):
             return
+        course = env.course
         from legged_traverse.terrain.meshes import boxes_mesh
 
         fresh = range(self.n) if step == 0 else [i for i in range(self.n) if int(env.episode_length_buf[i]) == 0]
@@ -89,7 +90,7 @@ class RerunRecorder:
 
     def _log_collisions(self, env, xpos: np.ndarray) -> None:
         """Occupied collision-domain points and the links flagged as colliding (c_t)."""
-        if not hasattr(env, "collision_domain"):
+        if not isinstance(env, CollisionTask):
             return
         from legged_traverse.tasks.traverse.collision import grid_points
         from legged_traverse.utils.math import yaw_from_quat

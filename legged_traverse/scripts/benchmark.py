@@ -27,6 +27,7 @@ import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
+from legged_traverse.tasks.protocols import CollisionTask
 from legged_traverse.utils.cli import default_device, one_line_errors, seed_everything
 from legged_traverse.utils.runner_factory import make_runner
 
@@ -59,7 +60,7 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
     stepping = steps * num_envs / (time.perf_counter() - t)
     env.check_health()
 
-    extra = _collision_domain_timing(env, device) if hasattr(env, "collision_domain") else {}
+    extra = _collision_domain_timing(env, device) if isinstance(env, CollisionTask) else {}
 
     with contextlib.redirect_stdout(sys.stderr):  # rsl-rl prints the networks: keep stdout one line of JSON
         runner = make_runner(env, train_cfg, log_dir=None, device=device)

@@ -238,6 +238,15 @@ def _unknown_key(path: str, name: str, valid: list[str], prefix: list[str] | Non
 # Groups whose settings are names chosen by the user (reward terms): a new name may be added to them.
 OPEN_GROUPS = ("scales",)
 
+# Settings that moved: an old dotted path (below the env or train config) to the paths that now hold its value. The
+# config modules that moved them fill it (:func:`moved_key`), so a ``--set`` of the old key keeps working.
+MOVED_KEYS: dict[str, tuple[str, ...]] = {}
+
+
+def moved_key(old: str, *new: str) -> None:
+    """Record that the setting ``old`` (a dotted path) now lives at ``new`` (one path or more)."""
+    MOVED_KEYS[old] = tuple(new)
+
 
 def set_dotted(cfg: Any, path: str, value: Any) -> None:
     """Sets one setting of a config *instance* by its dotted path, e.g. ``rewards.scales.feet_air_time``.
@@ -255,6 +264,10 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
         KeyError: A name on the path does not exist (the message suggests close names).
         ValueError: The path names a group, or the value's type does not fit the setting.
     """
+    if path in MOVED_KEYS:
+        for new in MOVED_KEYS[path]:
+            set_dotted(cfg, new, value)
+        return
     *groups, leaf = path.split(".")
     node = cfg
     for i, name in enumerate(groups):

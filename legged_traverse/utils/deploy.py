@@ -11,6 +11,7 @@ import torch
 
 import legged_traverse
 from legged_traverse.sim.actuators import torque_limits
+from legged_traverse.tasks.protocols import ObstacleTask
 
 # What each policy observation term is, in words a deploy loop written from policy.json alone needs.
 TERM_MEANINGS = {
@@ -76,7 +77,7 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
             "fill it with copies of the first observation. The ONNX appends the current observation itself and "
             "returns the updated window as history_out: feed it back next step."
         )
-    if hasattr(env, "course"):
+    if isinstance(env, ObstacleTask):
         meta["obstacles"] = obstacle_geometry(env)
         meta["lane_half_width"] = float(c.obstacles.lane_half_width)  # sideways, before the goal line: failed
     return meta
@@ -115,7 +116,7 @@ def episode_rules(env) -> dict:
         "start_dof_pos": f"default_joint_pos * U{list(c.init_state.dof_pos_reset_scale)} per joint",
         "start_base_velocity": f"U(-{c.init_state.base_vel_reset}, {c.init_state.base_vel_reset}) per axis (lin, ang)",
     }
-    if hasattr(c, "obstacles"):
+    if isinstance(env, ObstacleTask):
         rules["lane"] = "ends as a failure when the base is more than lane_half_width sideways before the goal line"
     return rules
 

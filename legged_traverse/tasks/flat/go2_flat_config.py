@@ -47,8 +47,6 @@ class Go2FlatCfg(LeggedRobotCfg):
         terminate_after_contacts_on = ["base"]
 
     class rewards(LeggedRobotCfg.rewards):
-        base_height_target = 0.3
-
         class scales(LeggedRobotCfg.rewards.scales):
             dof_pos_limits = -10.0
 

@@ -4,6 +4,7 @@ I, III and V). The student's configs are in :mod:`legged_traverse.tasks.traverse
 from __future__ import annotations
 
 from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
+from legged_traverse.utils.config import moved_key
 
 
 class Go2TraverseCfg(Go2FlatCfg):
@@ -46,19 +47,26 @@ class Go2TraverseCfg(Go2FlatCfg):
 
     class rewards(Go2FlatCfg.rewards):
         only_positive_rewards = False  # the goal-velocity penalty for moving backwards (K-) must reach PPO
-        goal_velocity_k_positive = 1.0  # K+
-        goal_velocity_k_negative = -3.0  # K-
-        yaw_tracking_k = 4.0  # exp(-k |w_cmd - w|)
-        hip_guide_weight = 0.5  # W1
-        hip_natural_weight = 0.5  # W2
+
+        class params(Go2FlatCfg.rewards.params):
+            class goal_velocity:
+                k_positive = 1.0  # K+
+                k_negative = -3.0  # K-
+
+            class yaw_tracking:
+                k = 4.0  # exp(-k |w_cmd - w|)
+
+            class hip_position:
+                guide_weight = 0.5  # W1
+                natural_weight = 0.5  # W2
 
         class scales:  # Table III (a fresh group: none of go2_flat's terms)
             goal_velocity = 1.5
             yaw_tracking = 0.5
             hip_position = -0.5
             # Table III's collision term at its -10: contact force on the penalised links (asset.penalize_contacts_on:
-            # thighs and calves, as legged_gym), saturating at rewards.collision_force_saturation per link. The head
-            # and hips that probe an obstacle are free. The shipped teacher was trained with collision_links = -2
+            # thighs and calves, as legged_gym), saturating at rewards.params.collision_force.saturation per link. The
+            # head and hips that probe an obstacle are free. The shipped teacher was trained with collision_links = -2
             # instead (all links, counted; docs/experiments/2026-12-13_collision_weight.md); their GPU A/B is owed.
             collision_force = -10.0
             collision_links = 0.0
@@ -93,6 +101,14 @@ class Go2TraverseCfg(Go2FlatCfg):
     class sim(Go2FlatCfg.sim):
         nconmax = 64
         njmax = 320
+
+
+# The traverse reward parameters, settings of the rewards group before they became the terms' own (rewards.params).
+moved_key("rewards.goal_velocity_k_positive", "rewards.params.goal_velocity.k_positive")
+moved_key("rewards.goal_velocity_k_negative", "rewards.params.goal_velocity.k_negative")
+moved_key("rewards.yaw_tracking_k", "rewards.params.yaw_tracking.k")
+moved_key("rewards.hip_guide_weight", "rewards.params.hip_position.guide_weight")
+moved_key("rewards.hip_natural_weight", "rewards.params.hip_position.natural_weight")
 
 
 class Go2TraverseCfgPPO(Go2FlatCfgPPO):

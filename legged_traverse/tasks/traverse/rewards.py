@@ -1,12 +1,14 @@
 """Reward terms of the traverse task (paper Table III) that :mod:`legged_traverse.envs.rewards` does not have.
 
 Importing this module registers the terms below with the shared :data:`~legged_traverse.envs.rewards.REWARDS`
-registry (via the same ``@reward`` decorator), so a config line ``rewards.scales.<name> = w`` can use them. The
+registry (via the same ``@reward`` decorator; a name taken is refused), so a config line
+``rewards.scales.<name> = w`` can use them, with their parameters in ``rewards.params.<name>``. The
 Table III terms that already exist there (``lin_vel_z``, ``ang_vel_xy``, ``dof_acc``, ``torques``,
 ``dof_pos_limits``, …) are not redefined.
 
-Like every reward term, each function is pure: it reads the state ``s`` (the env, or a namespace in tests) and
-the parameters in ``s.cfg.rewards`` / ``s.cfg.commands`` and returns a fresh tensor of shape (num_envs,). Penalties
+Like every reward term, each function is pure: it reads the state ``s`` (the env, or a namespace in tests), its
+keyword parameters and ``s.cfg.commands.small_command_threshold`` (what counts as a standing command, shared with the
+command sampler) and returns a fresh tensor of shape (num_envs,). Penalties
 are returned positive; the sign lives in the config scale (e.g. Table III's −0.5 for Hip Position).
 
 State read here, beyond that of the base terms:
@@ -15,9 +17,8 @@ State read here, beyond that of the base terms:
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
     ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
 
-Parameters read here: ``cfg.rewards.goal_velocity_k_positive`` / ``goal_velocity_k_negative`` (paper: 1, −3),
-``cfg.rewards.yaw_tracking_k`` (4), ``cfg.rewards.hip_guide_weight`` / ``hip_natural_weight`` (W1 = W2 = 0.5),
-``cfg.commands.small_command_threshold``.
+Parameters (``rewards.params.<term>``): ``goal_velocity.k_positive`` / ``k_negative`` (paper: 1, −3),
+``yaw_tracking.k`` (4), ``hip_position.guide_weight`` / ``natural_weight`` (W1 = W2 = 0.5).
 """
 
 from __future__ import annotations
@@ -53,13 +54,13 @@ def _speed_along_heading(s) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
 
 
 @reward
-def goal_velocity(s) -> torch.Tensor:
+def goal_velocity(s, k_positive: float, k_negative: float) -> torch.Tensor:
     """Linear-velocity tracking with a heading constraint (paper eq. 4–5).
 
     ``p = v · cos(θ_cmd − θ_yaw)`` is the forward base speed ``v = base_lin_vel[:, 0]`` projected onto the
     commanded heading ``θ_cmd = commands[:, 3]`` (``θ_yaw`` the base heading from ``base_quat``), and
 
-        r = L · |min(p, v_cmd) / v_cmd|,   L = K_positive if p > 0, K_negative if p < 0, 0 if p == 0,
+        r = L · |min(p, v_cmd) / v_cmd|,   L = k_positive if p > 0, k_negative if p < 0, 0 if p == 0,
 
     with ``v_cmd = commands[:, 0]``. The reward is capped at ``K_positive`` (1 in the paper) at and above the
     commanded speed and is a penalty ``K_negative · |p| / v_cmd`` (K_negative = −3) when moving backwards along the
@@ -70,11 +71,10 @@ def goal_velocity(s) -> torch.Tensor:
     The formula assumes a forward command (``v_cmd > 0``, as in the traverse task's ``lin_vel_x`` range), so
     negative ``v_cmd`` counts as standing too. The lateral command and lateral velocity are ignored.
     """
-    rw = s.cfg.rewards
     v_cmd, p, moving = _speed_along_heading(s)
     safe_cmd = torch.where(moving, v_cmd, torch.ones_like(v_cmd))
     ratio = torch.abs(torch.minimum(p, safe_cmd) / safe_cmd)
-    gain = rw.goal_velocity_k_positive * (p > 0).float() + rw.goal_velocity_k_negative * (p < 0).float()
+    gain = k_positive * (p > 0).float() + k_negative * (p < 0).float()
     return gain * ratio * moving.float()
 
 
@@ -104,14 +104,14 @@ def goal_reached(s) -> torch.Tensor:
 
 
 @reward
-def yaw_tracking(s) -> torch.Tensor:
-    """Yaw-rate tracking, Table III "Yaw Angular Velocity": ``exp(−k · |ω_cmd − ω_z|)`` with k = yaw_tracking_k."""
+def yaw_tracking(s, k: float) -> torch.Tensor:
+    """Yaw-rate tracking, Table III "Yaw Angular Velocity": ``exp(−k · |ω_cmd − ω_z|)``."""
     err = torch.abs(s.commands[:, 2] - s.base_ang_vel[:, 2])
-    return torch.exp(-s.cfg.rewards.yaw_tracking_k * err)
+    return torch.exp(-k * err)
 
 
 @reward
-def hip_position(s) -> torch.Tensor:
+def hip_position(s, guide_weight: float, natural_weight: float) -> torch.Tensor:
     """Hip position penalty (paper eq. 6): ``W1 · r_GuidePos + W2 · r_NaturalPos``, returned positive.
 
     With the hip angles ``q`` of FL, FR, RL, RR (``dof_pos[:, hip_dof_idx]``):
@@ -124,15 +124,14 @@ def hip_position(s) -> torch.Tensor:
       which joints; since the term is "Hip Position", it is taken over the hip joints only here. Deviation of
       all 12 joints is the separate ``dof_error`` term.
 
-    W1 = ``cfg.rewards.hip_guide_weight``, W2 = ``cfg.rewards.hip_natural_weight`` (both 0.5); the config scale
+    W1 = ``guide_weight``, W2 = ``natural_weight`` (both 0.5 in the paper); the config scale
     carries Table III's −0.5.
     """
-    rw = s.cfg.rewards
     q = s.dof_pos[:, s.hip_dof_idx]
     fl, fr, rl, rr = q.unbind(dim=1)
     guide = torch.square(fl + fr) + torch.square(rl + rr) + torch.square(fl - rl) + torch.square(fr - rr)
     natural = torch.sum(torch.square(s.default_dof_pos[:, s.hip_dof_idx] - q), dim=1)
-    return rw.hip_guide_weight * guide + rw.hip_natural_weight * natural
+    return guide_weight * guide + natural_weight * natural
 
 
 @reward
