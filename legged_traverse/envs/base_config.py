@@ -124,6 +124,19 @@ class LeggedRobotCfg:
         only_positive_rewards = True  # clip the summed reward at zero (helps early training)
         soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises (the env's soft limits)
 
+    class terminations:
+        """Terms that end an episode (``envs/terminations.py`` and the task's own), each a group of its parameters;
+        ``None`` turns an inherited term off. Each logs the share of finished episodes it ended under ``Episode/``."""
+
+        class time_out:
+            """``env.episode_length_s`` reached: a time-out, bootstrapped by PPO."""
+
+        class base_contact:
+            """A link of ``asset.terminate_after_contacts_on`` on the floor."""
+
+        class tilt:
+            max_gravity_z = -0.5  # gravity's z in the base frame above this: tilted past 60°
+
     class normalization:
         class obs_scales:
             lin_vel = 2.0

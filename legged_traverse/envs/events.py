@@ -1,4 +1,5 @@
-"""Domain randomisation and pushes: draws per env, written into the batched model fields in place.
+"""Domain randomisation and pushes: draws per env, written into the batched model fields in place. Pushes run on
+per-env timers (one countdown per env, drawn at its reset), so the envs are not all pushed in the same step.
 
 The draws are kept by the env (``dr_*`` buffers) and exposed as the ``privileged`` observation group.
 """
@@ -38,6 +39,19 @@ def draw_physics(dr, n: int, num_actions: int, device) -> dict[str, torch.Tensor
     else:
         strength = torch.ones(n, num_actions, device=device)
     return {"friction": friction, "added_mass": mass, "com_displacement": com, "motor_strength": strength}
+
+
+def draw_push_countdown(interval: int, n: int, device) -> torch.Tensor:
+    """Policy steps to each env's first push, uniform over 1..``interval``. Shape: (n,), long."""
+    return torch.randint(1, interval + 1, (n,), device=device)
+
+
+def advance_push_timers(countdown: torch.Tensor, interval: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """One policy step of the per-env push timers: ``(new countdown, envs pushed now)``; a pushed env's timer
+    starts again at ``interval``. Shape: (n,) each."""
+    left = countdown - 1
+    due = left <= 0
+    return torch.where(due, torch.full_like(left, interval), left), due
 
 
 def push_velocity(n: int, max_push_vel_xy: float, device) -> torch.Tensor:

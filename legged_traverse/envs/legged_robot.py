@@ -1,7 +1,8 @@
 """A legged robot task on MuJoCo-Warp, implementing rsl-rl-lib's ``VecEnv``.
 
 ``step`` reads like a table of contents: physics, health checks, state update, events, terminations, rewards,
-resets, observations. Rewards, observation terms, commands and events are pure functions in sibling modules; all
+resets, observations. Rewards, observation and termination terms, commands and events are pure functions in sibling
+modules (a task adds its own terms to the same registries, and the base env names none of a task's attributes); all
 mutable per-env state is updated in :meth:`_update_state` and reset in :meth:`reset_idx`, nowhere else.
 """
 
@@ -18,6 +19,7 @@ from legged_traverse.envs import commands as cmd_fns
 from legged_traverse.envs import events
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
+from legged_traverse.envs.terminations import resolve_termination_terms
 from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
@@ -173,7 +175,6 @@ class LeggedRobot(VecEnv):
         self.episode_length_buf = z(n, dtype=torch.long)
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
-        self.contact_fall_buf, self.tilt_fall_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_total = z((), dtype=torch.long)
         self.epa_dropped_total = z((), dtype=torch.long)  # worlds where EPA dropped a contact, summed over checks
         self.rew_buf = z(n)
@@ -189,6 +190,10 @@ class LeggedRobot(VecEnv):
         self.safe_qpos[:, :7] = self.init_qpos_root
         self.safe_qpos[:, self.qpos_idx] = self.default_dof_pos
         self.push_interval = max(1, int(round(self.cfg.domain_rand.push_interval_s / self.policy_dt)))
+        self.push_countdown = z(n, dtype=torch.long)  # policy steps to each env's next push, drawn at its reset
+        self.termination_terms = resolve_termination_terms(class_to_dict(self.cfg.terminations))
+        for term, _ in self.termination_terms.values():  # each term's latest result, e.g. tilt_fall_buf
+            setattr(self, term.buffer, z(n, dtype=torch.bool))
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
 
     def _make_observation_groups(self) -> dict[str, ObservationGroup]:
@@ -313,16 +318,23 @@ class LeggedRobot(VecEnv):
                 self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
             )
         dr = self.cfg.domain_rand
-        if dr.push_robots and self.common_step_counter % self.push_interval == 0:
-            self.sim.qvel[:, 0:2] = events.push_velocity(self.num_envs, dr.max_push_vel_xy, self.device)
+        if dr.push_robots:  # each env on its own timer, so envs are not all pushed in the same step
+            self.push_countdown, due = events.advance_push_timers(self.push_countdown, self.push_interval)
+            kick = events.push_velocity(self.num_envs, dr.max_push_vel_xy, self.device)
+            self.sim.qvel[:, 0:2] = torch.where(due.unsqueeze(1), kick, self.sim.qvel[:, 0:2])
 
     def _check_termination(self) -> None:
-        contact = self.link_floor_force[:, self.termination_idx] > self.cfg.asset.contact_force_threshold
-        self.contact_fall_buf = contact.any(dim=1)  # e.g. the base on the floor
-        self.tilt_fall_buf = self.projected_gravity[:, 2] > -0.5  # tilted past 60°
-        fell = self.contact_fall_buf | self.tilt_fall_buf
-        self.time_out_buf = self.episode_length_buf >= self.max_episode_length
-        self.reset_buf = fell | self.time_out_buf | self.nonfinite_buf
+        """Evaluate every termination term (``cfg.terminations``) into its buffer; an episode ends where any fires or
+        the physics went non-finite, as a time-out where only time-out terms fire."""
+        self.reset_buf = self.nonfinite_buf.clone()
+        time_out = torch.zeros_like(self.reset_buf)
+        for term, fn in self.termination_terms.values():
+            fired = fn(self)
+            setattr(self, term.buffer, fired)
+            self.reset_buf |= fired
+            if term.time_out:
+                time_out |= fired
+        self.time_out_buf = time_out
 
     def _compute_reward(self) -> None:
         self.rew_buf = torch.zeros(self.num_envs, device=self.device)
@@ -374,6 +386,9 @@ class LeggedRobot(VecEnv):
         self._log_episodes(mask)
         self._reset_physics(mask)
         self._redraw_physics(mask)
+        if self.cfg.domain_rand.push_robots:  # no draw at all without pushes: evaluation rollouts stay as they were
+            fresh = events.draw_push_countdown(self.push_interval, self.num_envs, self.device)
+            self.push_countdown = torch.where(mask, fresh, self.push_countdown)
         fresh = cmd_fns.sample_commands(
             self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
         )
@@ -442,8 +457,8 @@ class LeggedRobot(VecEnv):
         ep = {
             f"rew_{k}": self._finished_mean(v, mask) / self.max_episode_length_s for k, v in self.episode_sums.items()
         }
-        ep["fell_by_contact"] = self._finished_mean(self.contact_fall_buf, mask)  # share of the finished episodes
-        ep["fell_by_tilt"] = self._finished_mean(self.tilt_fall_buf, mask)
+        for term, _ in self.termination_terms.values():  # share of the finished episodes that the term ended
+            ep[term.episode_key] = self._finished_mean(getattr(self, term.buffer), mask)
         self._log_held(ep, mask.any())
         self.extras["log"]["nonfinite_resets_total"] = self.nonfinite_total.float()
         self.extras["log"]["epa_dropped_contacts_total"] = self.epa_dropped_total.float()

@@ -111,7 +111,7 @@ def episode_rules(env) -> dict:
     rules = {
         "fall_contacts_on": list(c.asset.terminate_after_contacts_on),
         "contact_force_threshold": float(c.asset.contact_force_threshold),
-        "fall_tilt": "projected_gravity z > -0.5 (tilted past 60 degrees)",
+        "fall_tilt": f"projected_gravity z > {float(c.terminations.tilt.max_gravity_z)}",
         "length_s": float(env.max_episode_length_s),
         "start_dof_pos": f"default_joint_pos * U{list(c.init_state.dof_pos_reset_scale)} per joint",
         "start_base_velocity": f"U(-{c.init_state.base_vel_reset}, {c.init_state.base_vel_reset}) per axis (lin, ang)",

@@ -8,6 +8,7 @@ registers the terms and the tasks ``go2_traverse`` and ``go2_traverse_student``.
 
 import legged_traverse.tasks.traverse.observations  # noqa: F401  (registers the collision observation terms)
 import legged_traverse.tasks.traverse.rewards  # noqa: F401  (registers the Table III reward terms)
+import legged_traverse.tasks.traverse.terminations  # noqa: F401  (registers the lane and stall rules)
 from legged_traverse.registry import task_registry
 from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
 from legged_traverse.tasks.traverse.go2_traverse_student_config import Go2TraverseStudentCfg, Go2TraverseStudentCfgPPO

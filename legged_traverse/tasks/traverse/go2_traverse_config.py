@@ -92,6 +92,13 @@ class Go2TraverseCfg(Go2FlatCfg):
             # mirror). 0 = off (docs/experiments/2026-12-14_highland.md).
             goal_reached = 0.0
 
+    class terminations(Go2FlatCfg.terminations):
+        class lane:
+            """Sideways past ``obstacles.lane_half_width`` before the goal line."""
+
+        class stall:
+            """Standing still before the goal line (``obstacles.stall_timeout_s`` > 0)."""
+
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)
         collision_labels = ["collision_labels"]  # c_t (label)

@@ -17,7 +17,8 @@ MIN_COMMANDED_DISTANCE = 0.2  # [m] episodes commanded less than this are left o
 
 
 class LeggedTraverse(LeggedRobot):
-    """:class:`LeggedRobot` plus an obstacle course (``cfg.obstacles``) and the collision observations.
+    """:class:`LeggedRobot` plus an obstacle course (``cfg.obstacles``) and the collision observations. Its own
+    terms (rewards, observations, the lane and stall terminations) are in this package's modules.
 
     Extra state: ``course`` (types, levels, boxes), ``link_obstacle_force`` (n, links) [N],
     ``collision_labels`` c_t (n, links) bool, ``collision_domain`` h_t (n, points) bool,
@@ -75,8 +76,6 @@ class LeggedTraverse(LeggedRobot):
         self.slot_geoms = torch.tensor(self.scene.slot_geoms, device=dev, dtype=torch.long)
         self.commanded_distance = torch.zeros(self.num_envs, device=dev)
         self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
-        self.left_lane_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
-        self.stalled_buf = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)
         self.passed_goal = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # this episode, so far
         self.goal_crossed = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # first crossed this step
         self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
@@ -123,21 +122,6 @@ class LeggedTraverse(LeggedRobot):
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
-
-    def _check_termination(self) -> None:
-        """Falls and time-outs, and leaving the lane: the base more than ``obstacles.lane_half_width`` sideways from its
-        start before it has passed the obstacle's goal line, i.e. going around the obstacle instead of over, under or
-        through it. Past the line the lane no longer holds: a blind robot drifts sideways over a long episode.
-
-        With ``obstacles.stall_timeout_s`` > 0, standing still before the goal line ends the episode too: commanded to
-        walk for that long without the base getting ``obstacles.stall_progress`` further along x."""
-        super()._check_termination()
-        o = self.cfg.obstacles
-        sideways = (self.base_pos[:, 1] - self.start_pos[:, 1]).abs()
-        before_goal = self.base_pos[:, 0] < self.course.goal_x
-        self.left_lane_buf = before_goal & (sideways > float(o.lane_half_width))
-        self.stalled_buf = before_goal & (self.stall_time > float(o.stall_timeout_s)) & (float(o.stall_timeout_s) > 0)
-        self.reset_buf |= self.left_lane_buf | self.stalled_buf
 
     def _step_log(self) -> dict[str, torch.Tensor]:
         log = super()._step_log()
@@ -217,8 +201,6 @@ class LeggedTraverse(LeggedRobot):
         moving = (mask & (self.commanded_distance > MIN_COMMANDED_DISTANCE)).float()
         travelled = self.sim.qpos[:, 0] - self.start_pos[:, 0]
         ratio = (travelled * moving).sum() / (self.commanded_distance * moving).sum().clamp(min=1e-9)
-        self._log_held({"left_lane": self._finished_mean(self.left_lane_buf, mask)}, mask.any())
-        self._log_held({"stalled": self._finished_mean(self.stalled_buf, mask)}, mask.any())
         self._log_held({"travel_ratio": ratio}, moving.sum() > 0)
 
     # ------------------------------------------------------------------ inspection

@@ -1,0 +1,159 @@
+"""Termination terms (legged_traverse/envs/terminations.py and the traverse task's) on fabricated state, their
+registry, and the per-env push timers (legged_traverse/envs/events.py)."""
+
+from __future__ import annotations
+
+import types
+
+import pytest
+import torch
+
+import legged_traverse.tasks  # noqa: F401  (registers the traverse terms)
+from legged_traverse.envs import events
+from legged_traverse.envs.terminations import TERMINATIONS, resolve_termination_terms, termination
+from legged_traverse.envs.terms import DuplicateTermError
+from legged_traverse.registry import task_registry
+from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg
+from legged_traverse.utils.config import class_to_dict
+
+ns = types.SimpleNamespace
+TRAVERSE_SPEC = class_to_dict(Go2TraverseCfg.terminations)
+
+
+def fired(name: str, s, spec=None) -> list[bool]:
+    _, fn = resolve_termination_terms(spec or TRAVERSE_SPEC)[name]
+    return fn(s).tolist()
+
+
+def obstacle_state(**overrides) -> types.SimpleNamespace:
+    """Four envs, goal line at x = 2 m, lane 0.75 m, stall time-out 1 s."""
+    s = ns(
+        base_pos=torch.tensor([[0.0, 0.0, 0.3], [1.0, 0.8, 0.3], [2.5, 1.5, 0.3], [1.5, -0.7, 0.3]]),
+        start_pos=torch.zeros(4, 3),
+        course=ns(goal_x=torch.full((4,), 2.0)),
+        stall_time=torch.tensor([1.5, 0.5, 3.0, 0.9]),
+        cfg=ns(obstacles=ns(lane_half_width=0.75, stall_timeout_s=1.0)),
+    )
+    for k, v in overrides.items():
+        setattr(s, k, v)
+    return s
+
+
+@pytest.mark.parametrize(
+    ("name", "key"),
+    [
+        ("time_out", "timed_out"),
+        ("base_contact", "fell_by_contact"),
+        ("tilt", "fell_by_tilt"),
+        ("lane", "left_lane"),
+        ("stall", "stalled"),
+    ],
+)
+def test_every_term_reports_its_own_episode_key(name, key):
+    assert TERMINATIONS[name].episode_key == key
+    assert TERMINATIONS[name].time_out == (name == "time_out")
+
+
+def test_time_out_fires_at_the_episode_length():
+    s = ns(episode_length_buf=torch.tensor([0, 9, 10, 11]), max_episode_length=10)
+    assert fired("time_out", s) == [False, False, True, True]
+
+
+def test_base_contact_fires_on_a_termination_link_above_the_threshold():
+    force = torch.tensor([[0.0, 5.0], [0.5, 0.0], [2.0, 0.0], [1.0, 9.0]])  # (envs, links): link 0 is the base
+    s = ns(link_floor_force=force, termination_idx=torch.tensor([0]), cfg=ns(asset=ns(contact_force_threshold=1.0)))
+    assert fired("base_contact", s) == [False, False, True, False]  # 1.0 N is not above the threshold
+
+
+def test_tilt_fires_past_its_limit_and_reads_the_limit_from_its_parameters():
+    gravity_z = torch.tensor([-1.0, -0.6, -0.4, 0.5])
+    s = ns(projected_gravity=torch.stack([torch.zeros(4), torch.zeros(4), gravity_z], dim=1))
+    assert fired("tilt", s) == [False, False, True, True]
+    assert fired("tilt", s, {"tilt": {"max_gravity_z": -0.7}}) == [False, True, True, True]
+
+
+def test_lane_fires_sideways_past_the_half_width_before_the_goal_line_only():
+    assert fired("lane", obstacle_state()) == [False, True, False, False]  # env 2 is past the line: free
+    wide = obstacle_state(cfg=ns(obstacles=ns(lane_half_width=1.0, stall_timeout_s=1.0)))
+    assert fired("lane", wide) == [False, False, False, False]
+
+
+def test_stall_fires_after_its_timeout_before_the_goal_line_and_never_when_off():
+    assert fired("stall", obstacle_state()) == [True, False, False, False]
+    off = obstacle_state(cfg=ns(obstacles=ns(lane_half_width=0.75, stall_timeout_s=0.0)))
+    assert fired("stall", off) == [False] * 4
+
+
+def test_unknown_term_missing_parameter_and_duplicate_are_refused():
+    with pytest.raises(KeyError, match="terminations: unknown termination term.*'fall'"):
+        resolve_termination_terms({"fall": {}})
+    with pytest.raises(KeyError, match=r"terminations.tilt: missing parameter\(s\) \['max_gravity_z'\]"):
+        resolve_termination_terms({"tilt": {}})
+    with pytest.raises(KeyError, match="terminations.lane: unknown parameter"):
+        resolve_termination_terms({"lane": {"half_width": 1.0}})
+    assert set(resolve_termination_terms({"tilt": None, "time_out": {}})) == {"time_out"}  # None: off
+
+    def tilt(s):
+        return s.projected_gravity[:, 2] > 0.0
+
+    with pytest.raises(DuplicateTermError, match="termination term 'tilt' registered twice"):
+        termination("tilted", "tilted_buf")(tilt)
+
+
+def test_the_env_logs_each_terms_share_of_the_finished_episodes_under_its_key():
+    env_cfg, _ = task_registry.make_cfgs("go2_traverse")
+    env_cfg.env.num_envs = 4
+    env = task_registry.make_env("go2_traverse", env_cfg, verbose=False)
+    finished = torch.tensor([True, True, False, True])
+    for i, (term, _) in enumerate(env.termination_terms.values()):
+        buf = torch.zeros(4, dtype=torch.bool)
+        buf[: i % 3 + 1] = True  # term i ended envs 0..i%3
+        setattr(env, term.buffer, buf)
+    env.extras = {"log": {}}
+    env._log_episodes(finished)
+    log = env.extras["log"]
+    assert {t.episode_key for t, _ in env.termination_terms.values()} == {
+        "timed_out",
+        "fell_by_contact",
+        "fell_by_tilt",
+        "left_lane",
+        "stalled",
+    }
+    for i, (term, _) in enumerate(env.termination_terms.values()):
+        ended = min(i % 3 + 1, 2)  # of the finished envs 0, 1 and 3, those among 0..i%3
+        assert float(log[term.episode_key]) == pytest.approx(ended / 3), term.episode_key
+
+
+# ============================================================================ pushes
+def test_push_timers_push_each_env_on_its_own_step_then_every_interval():
+    countdown = torch.tensor([1, 2, 3])
+    pushed = []
+    for _ in range(6):
+        countdown, due = events.advance_push_timers(countdown, 3)
+        pushed.append(due.tolist())
+    assert pushed == [[True, False, False], [False, True, False], [False, False, True]] * 2
+
+
+def test_first_pushes_are_drawn_per_env_over_one_interval():
+    torch.manual_seed(0)
+    first = events.draw_push_countdown(50, 64, "cpu")
+    assert int(first.min()) >= 1 and int(first.max()) <= 50
+    assert len(set(first.tolist())) > 10  # spread out, not one step for all
+
+
+def test_the_env_pushes_different_envs_at_different_steps(monkeypatch):
+    env_cfg, _ = task_registry.make_cfgs("go2_flat")
+    env_cfg.env.num_envs = 3
+    env_cfg.domain_rand.push_interval_s = 0.1  # 5 policy steps
+    env = task_registry.make_env("go2_flat", env_cfg, verbose=False)
+    assert env.push_interval == 5
+    kick = 3.0
+    monkeypatch.setattr(events, "push_velocity", lambda n, vmax, device: torch.full((n, 2), kick))
+    env.push_countdown = torch.tensor([1, 2, 4])
+    pushed_at = {i: [] for i in range(3)}
+    for step in range(6):
+        env.step(torch.zeros(3, env.num_actions))
+        for i in range(3):
+            if torch.allclose(env.sim.qvel[i, 0:2], torch.tensor([kick, kick])):
+                pushed_at[i].append(step)
+    assert pushed_at == {0: [0, 5], 1: [1], 2: [3]}
