@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from typing import Protocol, runtime_checkable
 
 from rsl_ext.runners.on_policy_runner import LeggedOnPolicyRunner
 
@@ -39,6 +40,13 @@ class _RecordingEnv:
         return out
 
 
+@runtime_checkable
+class LinkNamedEnv(Protocol):
+    """An env that names its links, in the order of its per-link collision labels."""
+
+    link_names: list[str]
+
+
 class TeacherRunner(LeggedOnPolicyRunner):
     """Adds ``Estimator/*`` scalars (per-link collision precision/recall, velocity RMSE, ROA gap) to TensorBoard.
 
@@ -53,6 +61,7 @@ class TeacherRunner(LeggedOnPolicyRunner):
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu") -> None:
         self.record_interval = int(train_cfg.pop("record_interval", 0))
         self.record_envs = int(train_cfg.pop("record_envs", 4))
+        self.link_names = list(env.link_names) if isinstance(env, LinkNamedEnv) else []
         super().__init__(_RecordingEnv(env), train_cfg, log_dir=log_dir, device=device)
         self._plain_log = self.logger.log
         self.logger.log = self._log
@@ -68,7 +77,7 @@ class TeacherRunner(LeggedOnPolicyRunner):
         metrics = getattr(self.alg, "estimator_metrics", lambda: {})()
         if writer is None or not metrics:
             return
-        names = list(getattr(self.env, "link_names", []))
+        names = self.link_names
         precision, recall, positives = (
             metrics[k] for k in ("collision_precision", "collision_recall", "collision_positives")
         )
