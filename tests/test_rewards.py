@@ -423,3 +423,21 @@ def test_an_old_reward_key_still_sets_the_moved_parameter():
     assert cfg.rewards.params.tracking_lin_vel.sigma == 0.5 and cfg.rewards.params.tracking_ang_vel.sigma == 0.5
     set_dotted(cfg, "rewards.collision_force_saturation", 40.0)
     assert cfg.rewards.params.collision_force.saturation == 40.0
+
+
+def test_a_run_saved_with_the_old_reward_keys_shows_no_drift_for_them():
+    import json
+    import os
+
+    from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg
+    from legged_traverse.utils.config import differences
+
+    path = os.path.join(os.path.dirname(Go2FlatCfg.asset.file), "..", "..", "policies", "go2_traverse_teacher")
+    with open(os.path.join(path, "env_cfg.json")) as f:
+        saved = json.load(f)
+    assert "tracking_sigma" in saved["rewards"]  # saved before the parameters moved
+    now = class_to_dict(instantiate(Go2TraverseCfg))
+    drift = differences(saved, now, ("rewards",))
+    unchanged = ("tracking_sigma", "goal_velocity", "yaw_tracking", "hip_", "tracking_lin_vel", "tracking_ang_vel")
+    assert not [line for line in drift if any(name in line for name in unchanged)], drift  # same values, moved
+    assert "rewards.params.feet_clearance.target: 0.1 -> 0.08" in drift  # a value that did change still shows

@@ -295,12 +295,32 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
     setattr(node, leaf, value)
 
 
+def _moved_forward(d: dict) -> dict:
+    """``d`` (a config dict, changed in place) with every setting of :data:`MOVED_KEYS` put at its new paths."""
+    for old, new_paths in MOVED_KEYS.items():
+        *groups, leaf = old.split(".")
+        node = d
+        for name in groups:
+            node = node.get(name) if isinstance(node, dict) else None
+        if not isinstance(node, dict) or leaf not in node:
+            continue
+        value = node.pop(leaf)
+        for new in new_paths:
+            *new_groups, new_leaf = new.split(".")
+            target = d
+            for name in new_groups:
+                target = target.setdefault(name, {})
+            target[new_leaf] = value
+    return d
+
+
 def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
     """Settings of ``groups`` (dotted paths) that differ between two config dicts, as ``path: saved -> now`` lines.
 
     Used when a run is resumed: the config is rebuilt from the task (and ``--set``), not read from the run, so a
     reward scale the run was trained with can silently go missing. Values compare after a JSON round trip (tuples are
-    lists), a setting present on one side only shows ``(none)`` on the other.
+    lists), a setting present on one side only shows ``(none)`` on the other. A saved setting that has moved since
+    (:data:`MOVED_KEYS`) is compared at its new place.
 
     Args:
         saved: The run's config dict (its ``env_cfg.json`` / ``train_cfg.json``).
@@ -325,6 +345,7 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
         return out
 
     now = json.loads(json.dumps(now, default=str))
+    saved = _moved_forward(json.loads(json.dumps(saved, default=str)))
     lines = []
     for g in groups:
         a, b = leaves(at(saved, g), g), leaves(at(now, g), g)
