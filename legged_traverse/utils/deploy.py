@@ -108,10 +108,11 @@ def solver_settings(env) -> dict:
 def episode_rules(env) -> dict:
     """How training episodes start and end (what a deploy test should reproduce)."""
     c = env.cfg
+    tilt = c.terminations.tilt  # the tilt termination's parameters (None: off)
     rules = {
         "fall_contacts_on": list(c.asset.terminate_after_contacts_on),
         "contact_force_threshold": float(c.asset.contact_force_threshold),
-        "fall_tilt": f"projected_gravity z > {float(c.terminations.tilt.max_gravity_z)}",
+        "fall_tilt": "off" if tilt is None else f"projected_gravity z > {float(tilt.max_gravity_z)}",
         "length_s": float(env.max_episode_length_s),
         "start_dof_pos": f"default_joint_pos * U{list(c.init_state.dof_pos_reset_scale)} per joint",
         "start_base_velocity": f"U(-{c.init_state.base_vel_reset}, {c.init_state.base_vel_reset}) per axis (lin, ang)",
