@@ -184,6 +184,15 @@ def _unknown_key(path: str, name: str, valid: list[str], prefix: list[str] | Non
 # Groups whose settings are names chosen by the user (reward terms): a new name may be added to them.
 OPEN_GROUPS = ("scales",)
 
+# Settings that moved: an old dotted path (below the env or train config) to the paths that now hold its value. The
+# config modules that moved them fill it (:func:`moved_key`), so a ``--set`` of the old key keeps working.
+MOVED_KEYS: dict[str, tuple[str, ...]] = {}
+
+
+def moved_key(old: str, *new: str) -> None:
+    """Record that the setting ``old`` (a dotted path) now lives at ``new`` (one path or more)."""
+    MOVED_KEYS[old] = tuple(new)
+
 
 def set_dotted(cfg: Any, path: str, value: Any) -> None:
     """Sets one setting of a config *instance* by its dotted path, e.g. ``rewards.scales.feet_air_time``.
@@ -201,6 +210,10 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
         KeyError: A name on the path does not exist (the message suggests close names).
         ValueError: The path names a group, or the value's type does not fit the setting.
     """
+    if path in MOVED_KEYS:
+        for new in MOVED_KEYS[path]:
+            set_dotted(cfg, new, value)
+        return
     *groups, leaf = path.split(".")
     node = cfg
     for i, name in enumerate(groups):
@@ -228,12 +241,32 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
     setattr(node, leaf, value)
 
 
+def _moved_forward(d: dict) -> dict:
+    """``d`` (a config dict, changed in place) with every setting of :data:`MOVED_KEYS` put at its new paths."""
+    for old, new_paths in MOVED_KEYS.items():
+        *groups, leaf = old.split(".")
+        node = d
+        for name in groups:
+            node = node.get(name) if isinstance(node, dict) else None
+        if not isinstance(node, dict) or leaf not in node:
+            continue
+        value = node.pop(leaf)
+        for new in new_paths:
+            *new_groups, new_leaf = new.split(".")
+            target = d
+            for name in new_groups:
+                target = target.setdefault(name, {})
+            target[new_leaf] = value
+    return d
+
+
 def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
     """Settings of ``groups`` (dotted paths) that differ between two config dicts, as ``path: saved -> now`` lines.
 
     Used when a run is resumed: the config is rebuilt from the task (and ``--set``), not read from the run, so a
     reward scale the run was trained with can silently go missing. Values compare after a JSON round trip (tuples are
-    lists), a setting present on one side only shows ``(none)`` on the other.
+    lists), a setting present on one side only shows ``(none)`` on the other. A saved setting that has moved since
+    (:data:`MOVED_KEYS`) is compared at its new place.
 
     Args:
         saved: The run's config dict (its ``env_cfg.json`` / ``train_cfg.json``).
@@ -258,6 +291,7 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
         return out
 
     now = json.loads(json.dumps(now, default=str))
+    saved = _moved_forward(json.loads(json.dumps(saved, default=str)))
     lines = []
     for g in groups:
         a, b = leaves(at(saved, g), g), leaves(at(now, g), g)

@@ -1,9 +1,10 @@
 """Unitree Go2 walking into obstacles it cannot see: the ``go2_traverse`` task and its teacher (paper §II, Tables
-I, III and V)."""
+I, III and V). The student's configs are in :mod:`legged_traverse.tasks.traverse.go2_traverse_student_config`."""
 
 from __future__ import annotations
 
-from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
+from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
+from legged_traverse.utils.config import moved_key
 
 
 class Go2TraverseCfg(Go2FlatCfg):
@@ -46,19 +47,26 @@ class Go2TraverseCfg(Go2FlatCfg):
 
     class rewards(Go2FlatCfg.rewards):
         only_positive_rewards = False  # the goal-velocity penalty for moving backwards (K-) must reach PPO
-        goal_velocity_k_positive = 1.0  # K+
-        goal_velocity_k_negative = -3.0  # K-
-        yaw_tracking_k = 4.0  # exp(-k |w_cmd - w|)
-        hip_guide_weight = 0.5  # W1
-        hip_natural_weight = 0.5  # W2
+
+        class params(Go2FlatCfg.rewards.params):
+            class goal_velocity:
+                k_positive = 1.0  # K+
+                k_negative = -3.0  # K-
+
+            class yaw_tracking:
+                k = 4.0  # exp(-k |w_cmd - w|)
+
+            class hip_position:
+                guide_weight = 0.5  # W1
+                natural_weight = 0.5  # W2
 
         class scales:  # Table III (a fresh group: none of go2_flat's terms)
             goal_velocity = 1.5
             yaw_tracking = 0.5
             hip_position = -0.5
             # Table III's collision term at its -10: contact force on the penalised links (asset.penalize_contacts_on:
-            # thighs and calves, as legged_gym), saturating at rewards.collision_force_saturation per link. The head
-            # and hips that probe an obstacle are free. The shipped teacher was trained with collision_links = -2
+            # thighs and calves, as legged_gym), saturating at rewards.params.collision_force.saturation per link. The
+            # head and hips that probe an obstacle are free. The shipped teacher was trained with collision_links = -2
             # instead (all links, counted; docs/experiments/2026-12-13_collision_weight.md); their GPU A/B is owed.
             collision_force = -10.0
             collision_links = 0.0
@@ -84,6 +92,13 @@ class Go2TraverseCfg(Go2FlatCfg):
             # mirror). 0 = off (docs/experiments/2026-12-14_highland.md).
             goal_reached = 0.0
 
+    class terminations(Go2FlatCfg.terminations):
+        class lane:
+            """Sideways past ``obstacles.lane_half_width`` before the goal line."""
+
+        class stall:
+            """Standing still before the goal line (``obstacles.stall_timeout_s`` > 0)."""
+
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)
         collision_labels = ["collision_labels"]  # c_t (label)
@@ -93,6 +108,14 @@ class Go2TraverseCfg(Go2FlatCfg):
     class sim(Go2FlatCfg.sim):
         nconmax = 64
         njmax = 320
+
+
+# The traverse reward parameters, settings of the rewards group before they became the terms' own (rewards.params).
+moved_key("rewards.goal_velocity_k_positive", "rewards.params.goal_velocity.k_positive")
+moved_key("rewards.goal_velocity_k_negative", "rewards.params.goal_velocity.k_negative")
+moved_key("rewards.yaw_tracking_k", "rewards.params.yaw_tracking.k")
+moved_key("rewards.hip_guide_weight", "rewards.params.hip_position.guide_weight")
+moved_key("rewards.hip_natural_weight", "rewards.params.hip_position.natural_weight")
 
 
 class Go2TraverseCfgPPO(Go2FlatCfgPPO):
@@ -145,54 +168,3 @@ class Go2TraverseCfgPPO(Go2FlatCfgPPO):
         velocity_dims = [128, 64]
         collision_steps = 10
         privileged_steps = 5
-
-
-class Go2TraverseStudentCfg(Go2TraverseCfg):
-    """The student sees the same world; only its inputs differ (``policy`` and ``history``)."""
-
-
-class Go2TraverseStudentCfgPPO(Go2FlatCfgPPO):
-    """DAgger distillation (rsl-rl Distillation + the imagination loss) from the go2_traverse teacher."""
-
-    class runner(Go2FlatCfgPPO.runner):
-        class_name = "rsl_ext.runners.student_runner:StudentRunner"
-        experiment_name = "go2_traverse_student"
-        num_steps_per_env = 24
-        max_iterations = 10000  # the paper's student budget
-        save_interval = 100
-        obs_groups = {
-            "student": ["policy", "history"],
-            "teacher": ["policy", "history", "privileged", "collision_domain"],
-        }
-        teacher_run = ""  # "" = the shipped teacher in resources/policies/go2_traverse_teacher
-
-    class algorithm:
-        class_name = "rsl_ext.algorithms.distillation_latent:DistillationLatent"
-        num_learning_epochs = 1
-        gradient_length = 8  # truncated BPTT window (divides num_steps_per_env)
-        learning_rate = 1.0e-3
-        max_grad_norm = 1.0
-        loss_type = "mse"  # L2 action imitation
-        latent_coef = 1.0  # ||p_hat - p||^2
-
-    class student:
-        class_name = "rsl_ext.models.student:StudentModel"
-        hidden_dims = [512, 256, 128]
-        activation = "elu"
-        obs_normalization = True
-        domain_latent_dim = Go2TraverseCfgPPO.actor.domain_latent_dim
-        privileged_latent_dim = Go2TraverseCfgPPO.actor.privileged_latent_dim
-        velocity_dims = Go2TraverseCfgPPO.actor.velocity_dims
-        collision_steps = Go2TraverseCfgPPO.actor.collision_steps
-        privileged_steps = Go2TraverseCfgPPO.actor.privileged_steps
-        gru_hidden_dim = 128
-        imagination_dims = [128, 64]  # Table I: hybrid imagination model MLP
-        freeze_estimators = True
-
-        class distribution_cfg:
-            class_name = "GaussianDistribution"
-            init_std = 0.1  # DAgger exploration noise around the student's actions
-            std_type = "scalar"
-
-    class teacher(Go2TraverseCfgPPO.actor):
-        """Must equal the teacher's PPO actor config exactly, or its checkpoint will not load."""
