@@ -8,7 +8,6 @@ shipped one in ``resources/policies/`` (e.g. ``go2_traverse_teacher``). Its task
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import os
 from dataclasses import dataclass
@@ -17,7 +16,6 @@ import legged_traverse
 
 SHIPPED_DIR = os.path.join(legged_traverse.ROOT_DIR, "resources", "policies")
 SHIPPED_TRAVERSE = ("go2_traverse_teacher", "go2_traverse_student")  # the default of every analysis CLI
-TASK_PACKAGES = ("legged_traverse.tasks", "legged_traverse.envs")  # whichever exists registers the built-in tasks
 
 
 @dataclass(frozen=True)
@@ -29,18 +27,6 @@ class PolicySpec:
     run_dir: str
     task: str
     train_cfg: dict
-
-
-def register_builtin_tasks() -> None:
-    """Import the package that registers the built-in tasks (wherever the task layer lives in this tree)."""
-    for package in TASK_PACKAGES:
-        try:
-            importlib.import_module(package)
-            return
-        except ModuleNotFoundError as e:
-            if e.name != package:
-                raise
-    raise ModuleNotFoundError(f"none of {TASK_PACKAGES} can be imported: no task registers itself")
 
 
 def resolve_policy(text: str) -> PolicySpec:

@@ -16,7 +16,7 @@ from legged_traverse.eval import estimator_accuracy as accuracy
 from legged_traverse.eval.analysis_args import analysis_parser, finish_args, output_path, protocol_lines
 from legged_traverse.eval.latent import history_length, load_models
 from legged_traverse.eval.obstacle_ranges import ranges_cfgs
-from legged_traverse.eval.policies import policy_args, register_builtin_tasks, resolve_policies
+from legged_traverse.eval.policies import policy_args, resolve_policies
 from legged_traverse.utils.cli import one_line_errors
 
 DEFAULT_POLICIES = ["go2_traverse_teacher"]
@@ -27,7 +27,6 @@ def main(argv: list[str] | None = None) -> list[dict]:
     p = analysis_parser("Per-link precision, recall and F1 of the collision estimate, per obstacle type.")
     p.set_defaults(policies=DEFAULT_POLICIES)
     args = finish_args(p.parse_args(argv))
-    register_builtin_tasks()
     rows, checkpoints = [], []
     for spec in resolve_policies(args.policies):
         one = policy_args(args, spec)

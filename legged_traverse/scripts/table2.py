@@ -17,7 +17,7 @@ import legged_traverse
 from legged_traverse.eval import table2
 from legged_traverse.eval.analysis_args import analysis_parser, finish_args, output_path, protocol_lines
 from legged_traverse.eval.obstacle_ranges import evaluate_success_on_env
-from legged_traverse.eval.policies import policy_args, register_builtin_tasks, resolve_policies
+from legged_traverse.eval.policies import policy_args, resolve_policies
 from legged_traverse.utils.cli import one_line_errors
 
 
@@ -26,7 +26,6 @@ def main(argv: list[str] | None = None) -> list[dict]:
     args = finish_args(
         analysis_parser("Table II: success rate and displacement per policy and obstacle type.").parse_args(argv)
     )
-    register_builtin_tasks()
     results, courses = [], {}
     for spec in resolve_policies(args.policies):
         result, _, course = evaluate_success_on_env(policy_args(args, spec))

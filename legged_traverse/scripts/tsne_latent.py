@@ -13,7 +13,7 @@ from legged_traverse.eval import tsne
 from legged_traverse.eval.analysis_args import analysis_parser, finish_args, output_path, protocol_lines
 from legged_traverse.eval.latent import load_models
 from legged_traverse.eval.obstacle_ranges import ranges_cfgs
-from legged_traverse.eval.policies import policy_args, register_builtin_tasks, resolve_policy
+from legged_traverse.eval.policies import policy_args, resolve_policy
 from legged_traverse.utils.cli import one_line_errors
 
 
@@ -28,7 +28,6 @@ def main(argv: list[str] | None = None) -> str:
         raise ValueError("tsne_latent embeds one student: give --policy, not --policies")
     if args.max_points < 5:
         raise ValueError(f"--max_points must be at least 5, got {args.max_points}")
-    register_builtin_tasks()
     spec = resolve_policy(args.policy)
     one = policy_args(args, spec)
     env, student, teacher, path, steps = load_models(one, *ranges_cfgs(one))
