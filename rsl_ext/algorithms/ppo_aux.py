@@ -9,7 +9,9 @@ one forward and one backward per mini-batch, PPO's optimizer, epochs, mini-batch
 coefficient at zero the auxiliary losses are skipped and the update is exactly rsl-rl's PPO.
 
 The actor must expose ``get_latent(obs)`` filling ``actor.aux`` with ``collision_logits``, ``velocity``,
-``priv_latent`` (e_t) and ``priv_estimate`` (ê_t) — :class:`rsl_ext.models.TeacherModel` does.
+``priv_latent`` (e_t) and ``priv_estimate`` (ê_t) — :class:`rsl_ext.models.TeacherModel` does. An actor without a
+collision estimator (``actor.collision_estimator is None``, the "w/o Col" ablation) has no BCE loss and needs
+``collision_coef = 0``.
 """
 
 from __future__ import annotations
@@ -59,6 +61,9 @@ class PPOAux(PPO):
         for k in ("collision_coef", "velocity_coef", "roa_estimator_coef"):
             if float(self.aux_cfg[k]) < 0:
                 raise ValueError(f"aux_cfg.{k} must be non-negative, got {self.aux_cfg[k]}")
+        self.has_collision_estimator = getattr(actor, "collision_estimator", True) is not None
+        if not self.has_collision_estimator and float(self.aux_cfg["collision_coef"]) > 0:
+            raise ValueError("the actor has no collision estimator: set aux_cfg.collision_coef = 0")
         self.aux_optimizer = torch.optim.Adam(self.actor.parameters(), lr=float(self.aux_cfg["learning_rate"]))
         self.update_count = 0
         self.estimator_stats: dict[str, torch.Tensor] = {}
@@ -99,33 +104,32 @@ class PPOAux(PPO):
         if forward:
             self.actor.get_latent(obs)
         out = self.actor.aux
-        labels = obs[c["collision_labels_group"]].float()
-        pos_weight = torch.full_like(labels[0], float(c["collision_pos_weight"]))
-        bce = F.binary_cross_entropy_with_logits(out["collision_logits"], labels, pos_weight=pos_weight)
         v_true = obs[c["velocity_labels_group"]]
         mse = F.mse_loss(out["velocity"], v_true)
         e, e_hat = out["priv_latent"], out["priv_estimate"]
         roa_est = (e_hat - e.detach()).pow(2).sum(-1).mean()
         roa_reg = (e - e_hat.detach()).pow(2).sum(-1).mean()
         lam = schedule_value(c["roa_regularizer"], self.update_count)
-        total = (
-            float(c["collision_coef"]) * bce
-            + float(c["velocity_coef"]) * mse
-            + float(c["roa_estimator_coef"]) * roa_est
-            + lam * roa_reg
-        )
+        losses = {"velocity_mse": mse, "roa_estimator": roa_est, "roa_regularizer": roa_reg}
+        terms = [float(c["velocity_coef"]) * mse, float(c["roa_estimator_coef"]) * roa_est, lam * roa_reg]
+        if self.has_collision_estimator:
+            labels = obs[c["collision_labels_group"]].float()
+            pos_weight = torch.full_like(labels[0], float(c["collision_pos_weight"]))
+            bce = F.binary_cross_entropy_with_logits(out["collision_logits"], labels, pos_weight=pos_weight)
+            losses = {"collision_bce": bce, **losses}
+            terms.insert(0, float(c["collision_coef"]) * bce)
+        total = sum(terms)  # summed in the same order as before the switch, bit for bit
         with torch.no_grad():
-            pred = out["collision_logits"] > 0.0
-            truth = labels > 0.5
             stats = {
-                "tp": (pred & truth).sum(0).float(),
-                "fp": (pred & ~truth).sum(0).float(),
-                "fn": (~pred & truth).sum(0).float(),
                 "vel_se": (out["velocity"] - v_true).pow(2).sum(0),
                 "roa_gap": (e_hat - e).norm(dim=-1).sum(),
-                "n": torch.tensor(float(labels.shape[0])),
+                "n": torch.tensor(float(v_true.shape[0])),
             }
-        losses = {"collision_bce": bce, "velocity_mse": mse, "roa_estimator": roa_est, "roa_regularizer": roa_reg}
+            if self.has_collision_estimator:
+                pred, truth = out["collision_logits"] > 0.0, labels > 0.5
+                stats["tp"] = (pred & truth).sum(0).float()
+                stats["fp"] = (pred & ~truth).sum(0).float()
+                stats["fn"] = (~pred & truth).sum(0).float()
         return total, losses, stats
 
     def _aux_update(self) -> dict[str, float]:
@@ -147,17 +151,18 @@ class PPOAux(PPO):
         return {k: v / max(count, 1) for k, v in sums.items()}
 
     def estimator_metrics(self) -> dict[str, torch.Tensor]:
-        """Per-link precision and recall (threshold 0.5), velocity RMSE per axis [label units], mean ROA gap
-        ||ê − e||, from the last auxiliary pass. Empty before the first pass."""
+        """Per-link precision and recall (threshold 0.5; empty tensors for an actor without a collision estimator),
+        velocity RMSE per axis [label units], mean ROA gap ||ê − e||, from the last auxiliary pass. Empty before the
+        first pass."""
         s = self.estimator_stats
         if not s:
             return {}
-        precision = s["tp"] / (s["tp"] + s["fp"]).clamp(min=1.0)
-        recall = s["tp"] / (s["tp"] + s["fn"]).clamp(min=1.0)
+        none = torch.zeros(0)  # an actor without a collision estimator: per-link metrics over no links
+        tp, fp, fn = (s.get(k, none) for k in ("tp", "fp", "fn"))
         return {
-            "collision_precision": precision,
-            "collision_recall": recall,
-            "collision_positives": s["tp"] + s["fn"],
+            "collision_precision": tp / (tp + fp).clamp(min=1.0),
+            "collision_recall": tp / (tp + fn).clamp(min=1.0),
+            "collision_positives": tp + fn,
             "velocity_rmse": (s["vel_se"] / s["n"]).sqrt(),
             "roa_gap": s["roa_gap"] / s["n"],
         }

@@ -11,6 +11,10 @@ Inputs: o_t (``policy``) and its history (``history``). The policy MLP [512, 256
 - p̂_t = MLP [128, 64] (GRU (o_t, ĉ_t)): the hybrid imagination model, trained towards the teacher's p_t.
 
 The GRU state resets with the env (``reset(dones)``), as rsl-rl's recurrent models do.
+
+``imagination=False`` leaves the hybrid imagination model out (the "w/o H.O" ablation as issue 22 reads it): no GRU,
+no p̂_t; the policy MLP reads (o_t, ĉ_t, ê_t, v̂_t), starts fresh (its input differs from the teacher's), and the
+model is not recurrent. Train it with ``latent_coef = 0``: there is no p̂_t to fit to p_t.
 """
 
 from __future__ import annotations
@@ -31,7 +35,8 @@ FROM_TEACHER = ("obs_normalizer", "collision_estimator", "velocity_estimator", "
 
 class StudentModel(MLPModel):
     """Recurrent student actor; settings mirror :class:`~rsl_ext.models.teacher.TeacherModel`'s so the teacher's
-    estimators fit (``num_links``, ``domain_latent_dim``, ``privileged_latent_dim``, ``velocity_dims``, steps)."""
+    estimators fit (``num_links``, ``domain_latent_dim``, ``privileged_latent_dim``, ``velocity_dims``, steps).
+    ``imagination``: False builds it without the GRU imagination model (see the module doc)."""
 
     is_recurrent: bool = True
 
@@ -55,6 +60,7 @@ class StudentModel(MLPModel):
         gru_hidden_dim: int = 128,
         imagination_dims: tuple[int, ...] | list[int] = (128, 64),
         freeze_estimators: bool = True,
+        imagination: bool = True,
     ) -> None:
         nn.Module.__init__(self)
         self.obs_groups = list(groups)
@@ -71,9 +77,14 @@ class StudentModel(MLPModel):
         self.privileged_estimator = HistoryCNN(
             self.proprio_dim, privileged_steps, privileged_latent_dim, kernels=(2, 2)
         )
-        self.imagination = RNN(self.proprio_dim + num_links, gru_hidden_dim, 1, "gru")
-        self.imagination_head = mlp(gru_hidden_dim, domain_latent_dim, list(imagination_dims), activation)
-        self.latent_dim = self.proprio_dim + domain_latent_dim + num_links + privileged_latent_dim + 3
+        if imagination:
+            self.imagination = RNN(self.proprio_dim + num_links, gru_hidden_dim, 1, "gru")
+            self.imagination_head = mlp(gru_hidden_dim, domain_latent_dim, list(imagination_dims), activation)
+        else:
+            self.imagination, self.imagination_head = None, None
+            self.is_recurrent = False
+        p_hat_dim = domain_latent_dim if imagination else 0
+        self.latent_dim = self.proprio_dim + p_hat_dim + num_links + privileged_latent_dim + 3
         self.distribution, self.mlp = policy_head(
             self.latent_dim, output_dim, hidden_dims, activation, distribution_cfg
         )
@@ -82,8 +93,8 @@ class StudentModel(MLPModel):
     # ------------------------------------------------------------------ teacher hand-over
     def load_from_teacher(self, teacher: nn.Module) -> None:
         """Copy the teacher's estimators and normaliser (frozen if ``freeze_estimators``) and start the policy
-        head from the teacher's (same input layout)."""
-        for name in FROM_TEACHER + ("mlp",):
+        head from the teacher's (same input layout; not without the imagination model, whose head reads no p̂_t)."""
+        for name in FROM_TEACHER + (("mlp",) if self.imagination is not None else ()):
             mine, theirs = getattr(self, name), getattr(teacher, name, None)
             if theirs is None:
                 raise ValueError(f"the teacher has no {name!r}: is it a TeacherModel?")
@@ -106,6 +117,9 @@ class StudentModel(MLPModel):
     def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
         o, logits, v_hat, e_hat = self.estimates(obs[self.obs_groups[0]], obs[self.obs_groups[1]])
         c_hat = torch.sigmoid(logits)
+        if self.imagination is None:
+            self.aux = {"obs": obs}
+            return torch.cat([o, c_hat, e_hat, v_hat], dim=-1)
         gru_out = self.imagination(torch.cat([o, c_hat], dim=-1), masks, hidden_state).squeeze(0)
         p_hat = self.imagination_head(gru_out)
         self.aux = {"domain_estimate": p_hat, "obs": obs}
@@ -116,13 +130,15 @@ class StudentModel(MLPModel):
             self.obs_normalizer.update(obs[self.obs_groups[0]])  # type: ignore[operator]
 
     def reset(self, dones: torch.Tensor | None = None, hidden_state=None) -> None:
-        self.imagination.reset(dones, hidden_state)
+        if self.imagination is not None:
+            self.imagination.reset(dones, hidden_state)
 
     def get_hidden_state(self):
-        return self.imagination.hidden_state
+        return None if self.imagination is None else self.imagination.hidden_state
 
     def detach_hidden_state(self, dones: torch.Tensor | None = None) -> None:
-        self.imagination.detach_hidden_state(dones)
+        if self.imagination is not None:
+            self.imagination.detach_hidden_state(dones)
 
     def _get_latent_dim(self) -> int:
         return self.latent_dim
@@ -140,30 +156,36 @@ class StudentExport(nn.Module):
 
     ``o_t`` is this step's proprioceptive observation (1, D), ``history_in`` the last K observations before it
     (1, K, D), oldest first (the deployment code keeps it: start with K copies of the first observation, the same
-    as the env's reset), ``h_in`` the GRU state (1, 1, H), zeros at start.
+    as the env's reset), ``h_in`` the GRU state (1, 1, H), zeros at start. A student without the imagination model
+    keeps the same signature, with H = 1 and ``h_out = h_in``.
     """
 
     is_recurrent: bool = True
 
     def __init__(self, model: StudentModel) -> None:
         super().__init__()
-        for name in FROM_TEACHER + ("imagination_head", "mlp"):
+        for name in FROM_TEACHER + ("mlp",):
             setattr(self, name, copy.deepcopy(getattr(model, name)).cpu())
-        self.gru = copy.deepcopy(model.imagination.rnn).cpu()
+        imagines = model.imagination is not None
+        self.imagination_head = copy.deepcopy(model.imagination_head).cpu() if imagines else None
+        self.gru = copy.deepcopy(model.imagination.rnn).cpu() if imagines else None
         self.deterministic_output = (
             model.distribution.as_deterministic_output_module() if model.distribution is not None else nn.Identity()
         )
         self.proprio_dim, self.history_steps = model.proprio_dim, model.history_steps
-        self.hidden_dim = self.gru.hidden_size
+        self.hidden_dim = self.gru.hidden_size if self.gru is not None else 1
 
     def forward(self, obs: torch.Tensor, history_in: torch.Tensor, h_in: torch.Tensor):
         history = torch.cat([history_in[:, 1:], obs.unsqueeze(1)], dim=1)
         o = self.obs_normalizer(obs)
         hist = self.obs_normalizer(history)
         c_hat = torch.sigmoid(self.collision_estimator(hist))
-        gru_out, h_out = self.gru(torch.cat([o, c_hat], dim=-1).unsqueeze(0), h_in)
-        p_hat = self.imagination_head(gru_out.squeeze(0))
-        latent = torch.cat([o, p_hat, c_hat, self.privileged_estimator(hist), self.velocity_estimator(o)], dim=-1)
+        estimates = [c_hat, self.privileged_estimator(hist), self.velocity_estimator(o)]
+        h_out = h_in
+        if self.gru is not None and self.imagination_head is not None:
+            gru_out, h_out = self.gru(torch.cat([o, c_hat], dim=-1).unsqueeze(0), h_in)
+            estimates.insert(0, self.imagination_head(gru_out.squeeze(0)))
+        latent = torch.cat([o] + estimates, dim=-1)
         return self.deterministic_output(self.mlp(latent)), history, h_out
 
     def get_dummy_inputs(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:

@@ -37,6 +37,8 @@ class TeacherModel(MLPModel):
         privileged_encoder_dims, privileged_latent_dim: hidden layers (Table I), output size of the privileged encoder.
         velocity_dims: hidden layers of the velocity estimator (output: 3).
         collision_steps, privileged_steps: history steps read by the two 1-D CNN estimators.
+        collision_estimate: False leaves the collision estimator out (the paper's "w/o Col" ablation): no ĉ_t in
+            the policy's input, no ``collision_logits`` in ``aux`` (so no BCE loss).
     """
 
     def __init__(
@@ -58,6 +60,7 @@ class TeacherModel(MLPModel):
         velocity_dims: tuple[int, ...] | list[int] = (128, 64),
         collision_steps: int = 10,
         privileged_steps: int = 5,
+        collision_estimate: bool = True,
     ) -> None:
         nn.Module.__init__(self)
         self.obs_groups = list(groups)
@@ -76,9 +79,12 @@ class TeacherModel(MLPModel):
         self.privileged_estimator = HistoryCNN(
             self.proprio_dim, privileged_steps, privileged_latent_dim, kernels=(2, 2)
         )
-        self.collision_estimator = CollisionEstimator(self.proprio_dim, num_links, steps=collision_steps)
+        self.collision_estimator = (
+            CollisionEstimator(self.proprio_dim, num_links, steps=collision_steps) if collision_estimate else None
+        )
         self.velocity_estimator = mlp(self.proprio_dim, 3, list(velocity_dims), activation)
-        self.latent_dim = self.proprio_dim + domain_latent_dim + num_links + privileged_latent_dim + 3
+        c_hat_dim = num_links if collision_estimate else 0
+        self.latent_dim = self.proprio_dim + domain_latent_dim + c_hat_dim + privileged_latent_dim + 3
 
         self.distribution, self.mlp = policy_head(
             self.latent_dim, output_dim, hidden_dims, activation, distribution_cfg
@@ -91,18 +97,14 @@ class TeacherModel(MLPModel):
         hist = self.obs_normalizer(history.reshape(history.shape[0], self.history_steps, self.proprio_dim))
         p = self.domain_encoder(domain)
         e = self.privileged_encoder(privileged)
-        logits = self.collision_estimator(hist)
         v_hat = self.velocity_estimator(o)
         e_hat = self.privileged_estimator(hist)
+        aux = {"velocity": v_hat, "priv_latent": e, "priv_estimate": e_hat, "domain_latent": p}
+        if self.collision_estimator is None:
+            return torch.cat([o, p, e, v_hat.detach()], dim=-1), aux
+        logits = self.collision_estimator(hist)
         latent = torch.cat([o, p, torch.sigmoid(logits).detach(), e, v_hat.detach()], dim=-1)
-        aux = {
-            "collision_logits": logits,
-            "velocity": v_hat,
-            "priv_latent": e,
-            "priv_estimate": e_hat,
-            "domain_latent": p,
-        }
-        return latent, aux
+        return latent, {"collision_logits": logits, **aux}
 
     def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
         latent, self.aux = self._latent_parts(*(obs[g] for g in self.obs_groups))
@@ -138,7 +140,7 @@ class _TeacherExport(nn.Module):
             "velocity_estimator",
             "mlp",
         ):
-            setattr(self, part, copy.deepcopy(getattr(model, part)))
+            setattr(self, part, copy.deepcopy(getattr(model, part)))  # collision_estimator may be None
         self.history_steps, self.proprio_dim = model.history_steps, model.proprio_dim
         self.dims = list(model.group_dims)
         self.input_size = model.obs_dim
@@ -150,16 +152,11 @@ class _TeacherExport(nn.Module):
         a, b, c = self.dims[0], self.dims[0] + self.dims[1], self.dims[0] + self.dims[1] + self.dims[2]
         o = self.obs_normalizer(x[:, :a])
         hist = self.obs_normalizer(x[:, a:b].reshape(x.shape[0], self.history_steps, self.proprio_dim))
-        latent = torch.cat(
-            [
-                o,
-                self.domain_encoder(x[:, c:]),
-                torch.sigmoid(self.collision_estimator(hist)),
-                self.privileged_encoder(x[:, b:c]),
-                self.velocity_estimator(o),
-            ],
-            dim=-1,
-        )
+        parts = [o, self.domain_encoder(x[:, c:])]
+        if self.collision_estimator is not None:
+            parts.append(torch.sigmoid(self.collision_estimator(hist)))
+        parts += [self.privileged_encoder(x[:, b:c]), self.velocity_estimator(o)]
+        latent = torch.cat(parts, dim=-1)
         return self.deterministic_output(self.mlp(latent))
 
     @torch.jit.export
