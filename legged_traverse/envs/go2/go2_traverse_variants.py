@@ -1,0 +1,119 @@
+"""The paper's ablations and its proprioceptive baseline (Table II), each "Ours" less what the paper removes.
+
+"Ours" is ``go2_traverse`` (teacher) and ``go2_traverse_student`` (student). Every class below changes only the
+settings of the part the paper takes away, plus its ``experiment_name`` (so its runs get a log folder of their own);
+``tests/test_variants.py`` checks that nothing else differs. docs/guides/ablations.md lists them with their train
+commands.
+"""
+
+from __future__ import annotations
+
+import os
+
+from legged_traverse.envs.base_config import RESOURCES_DIR
+from legged_traverse.envs.go2.go2_flat_config import Go2FlatCfgPPO
+from legged_traverse.envs.go2.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO, Go2TraverseStudentCfgPPO
+
+
+# --------------------------------------------------------------------------- w/o R.V
+class Go2TraverseWoRvCfg(Go2TraverseCfg):
+    """ "Ours w/o R.V": the ordinary linear-velocity tracking reward of legged_gym instead of the heading-constrained
+    one (paper §III "Compared Method").
+
+    ``goal_velocity`` (eq. 4-5) is off and ``tracking_lin_vel`` (exp(-|v_xy - v_cmd,xy|² / σ) in the base frame) takes
+    its scale, so the robot is paid for its own forward speed whatever its heading. The heading command itself, the
+    yaw-rate term and every other term stay as in "Ours".
+    """
+
+    class rewards(Go2TraverseCfg.rewards):
+        class scales(Go2TraverseCfg.rewards.scales):
+            goal_velocity = 0.0
+            tracking_lin_vel = Go2TraverseCfg.rewards.scales.goal_velocity
+
+
+class Go2TraverseWoRvCfgPPO(Go2TraverseCfgPPO):
+    """The teacher's training, unchanged, on the ``w/o R.V`` reward."""
+
+    class runner(Go2TraverseCfgPPO.runner):
+        experiment_name = "go2_traverse_wo_rv"
+
+
+# --------------------------------------------------------------------------- w/o Col
+class Go2TraverseWoColCfgPPO(Go2TraverseCfgPPO):
+    """ "Ours w/o Col": trained without the collision estimator.
+
+    The teacher's actor has no collision estimator (``actor.collision_estimate = False``): its policy MLP reads
+    (o_t, p_t, e_t, v̂_t), without ĉ_t, and PPOAux has no BCE loss (``collision_coef = 0``). The env is unchanged
+    (the collision labels are still computed; nothing learns from them). This is the teacher stage only: the student
+    (``StudentModel``) takes the teacher's collision estimator and feeds ĉ_t to its GRU, so a "w/o Col" student would
+    need a student without ĉ_t as well, which does not exist yet.
+    """
+
+    class runner(Go2TraverseCfgPPO.runner):
+        experiment_name = "go2_traverse_wo_col"
+
+    class algorithm(Go2TraverseCfgPPO.algorithm):
+        aux_cfg = {**Go2TraverseCfgPPO.algorithm.aux_cfg, "collision_coef": 0.0}
+
+    class actor(Go2TraverseCfgPPO.actor):
+        collision_estimate = False
+
+
+# --------------------------------------------------------------------------- w/o H.O
+class Go2TraverseStudentWoHoCfgPPO(Go2TraverseStudentCfgPPO):
+    """ "Ours w/o H.O" as issue 22 reads it: the student without the hybrid imagination model.
+
+    ``student.imagination = False``: no GRU and no p̂_t; the student's policy MLP reads (o_t, ĉ_t, ê_t, v̂_t) from the
+    teacher's frozen estimators, is not recurrent, and starts fresh (its input is not the teacher's); the
+    imagination loss is off (``latent_coef = 0``). It is distilled from the same teacher as "Ours".
+
+    Note: the paper's own list (§III) defines "w/o H.O" as "training collision estimator without history
+    observation" and discusses it as the value of history for collision estimation (§III, Table II); that reading
+    would be a teacher and student whose collision estimator reads one step (``collision_steps = 1``), not this one.
+
+    ``teacher_run`` names the shipped teacher's folder: train.py looks for a teacher of a student task under the
+    student's experiment name less ``_student``, which this experiment name does not end in. ``--teacher_run`` takes a
+    run folder's path or a ``.pt`` file.
+    """
+
+    class runner(Go2TraverseStudentCfgPPO.runner):
+        experiment_name = "go2_traverse_student_wo_ho"
+        teacher_run = os.path.join(RESOURCES_DIR, "policies", "go2_traverse_teacher")
+
+    class algorithm(Go2TraverseStudentCfgPPO.algorithm):
+        latent_coef = 0.0
+
+    class student(Go2TraverseStudentCfgPPO.student):
+        imagination = False
+
+
+# --------------------------------------------------------------------------- baseline
+class Go2TraverseBaselineCfgPPO(Go2TraverseCfgPPO):
+    """Table II's "Baseline": "training directly with only proprioception" (§III).
+
+    Read as: one PPO stage (no teacher, no distillation) whose actor is a plain MLP [512, 256, 128] on the
+    proprioceptive observation o_t alone, with none of the paper's additions: no collision-domain encoder (p_t), no
+    collision estimator (ĉ_t), no privileged encoder or its estimator (e_t), no velocity estimator (v̂_t), and so no
+    auxiliary losses (every ``aux_cfg`` coefficient 0: PPOAux is then exactly rsl-rl's PPO). The paper does not say
+    what its critic saw; the critic is kept as in "Ours" (asymmetric, privileged), since it is not part of the
+    deployed policy. The env, the rewards and PPO's settings are those of "Ours".
+    """
+
+    class runner(Go2TraverseCfgPPO.runner):
+        experiment_name = "go2_traverse_baseline"
+        obs_groups = {**Go2TraverseCfgPPO.runner.obs_groups, "actor": ["policy"]}
+
+    class algorithm(Go2TraverseCfgPPO.algorithm):
+        aux_cfg = {
+            **Go2TraverseCfgPPO.algorithm.aux_cfg,
+            "collision_coef": 0.0,
+            "velocity_coef": 0.0,
+            "roa_estimator_coef": 0.0,
+            "roa_regularizer": 0.0,
+        }
+
+    class actor(Go2FlatCfgPPO.actor):
+        """rsl-rl's MLPModel with the teacher's policy-MLP size; not a subclass of the teacher's actor group, whose
+        estimator settings an MLPModel does not take."""
+
+        hidden_dims = Go2TraverseCfgPPO.actor.hidden_dims
