@@ -34,6 +34,7 @@ PAPER_ROW_OF_TASK = {
     "go2_traverse_student": "Ours",
     "go2_traverse_wo_rv": "Ours w/o R.V",
     "go2_traverse_wo_col": "Ours w/o Col",
+    "go2_traverse_wo_ho": "Ours w/o H.O",
     "go2_traverse_student_wo_ho": "Ours w/o H.O",
     "go2_traverse_baseline": "Baseline",
 }

@@ -93,8 +93,23 @@ class HistoryCNN(nn.Module):
         return self.head(x.flatten(1))
 
 
+def collision_kernels(steps: int) -> tuple[int, ...]:
+    """The three temporal kernel sizes of a collision estimator reading ``steps`` steps.
+
+    Kernels of 3 (the paper's estimator, 10 steps) as far as the history allows, the rest pointwise: 10 or more steps
+    give (3, 3, 3), 5 give (3, 3, 1), one step (the "w/o H.O" ablation) gives (1, 1, 1), an MLP on o_t.
+
+    Raises:
+        ValueError: For fewer than one step.
+    """
+    if steps < 1:
+        raise ValueError(f"a collision estimator reads at least one step, got {steps}")
+    wide = min(3, (steps - 1) // 2)
+    return tuple(3 if i < wide else 1 for i in range(3))
+
+
 class CollisionEstimator(nn.Module):
-    """ĉ_t: per-link collision probability from the last 10 proprioceptive steps.
+    """ĉ_t: per-link collision probability from the last ``steps`` proprioceptive steps (10 in the paper).
 
     Linear, three 1-D convolutions over time, linear, sigmoid. ``forward`` returns logits; train them with
     BCE-with-logits, read ``sigmoid`` at use.
@@ -104,7 +119,7 @@ class CollisionEstimator(nn.Module):
 
     def __init__(self, obs_dim: int, num_links: int, steps: int = 10, channels: int = 32) -> None:
         super().__init__()
-        self.net = HistoryCNN(obs_dim, steps, num_links, channels, kernels=(3, 3, 3))
+        self.net = HistoryCNN(obs_dim, steps, num_links, channels, kernels=collision_kernels(steps))
 
     def forward(self, history: torch.Tensor) -> torch.Tensor:
         """Per-link collision logits from the last ``steps`` steps of ``history``."""
