@@ -39,7 +39,7 @@ EXPECTED = {
     "go2_traverse_student_wo_ho": (
         "go2_traverse_student",
         set(),
-        {"runner.experiment_name", "student.collision_steps"},
+        {"runner.experiment_name", "student.collision_steps", "teacher.collision_steps"},
     ),
     "go2_traverse_student_wo_imagination": (
         "go2_traverse_student",
@@ -97,14 +97,14 @@ def test_variant_differs_from_ours_only_where_the_paper_removes(task):
 
 def test_wo_rv_swaps_the_heading_constrained_reward_for_plain_tracking():
     (env_v, _), (env_o, _) = task_registry.make_cfgs("go2_traverse_wo_rv"), task_registry.make_cfgs("go2_traverse")
-    ours = resolve_reward_terms(class_to_dict(env_o.rewards.scales), 0.02)
-    variant = resolve_reward_terms(class_to_dict(env_v.rewards.scales), 0.02)
+    ours = resolve_reward_terms(class_to_dict(env_o.rewards.scales), 0.02, class_to_dict(env_o.rewards.params))
+    variant = resolve_reward_terms(class_to_dict(env_v.rewards.scales), 0.02, class_to_dict(env_v.rewards.params))
     assert "goal_velocity" in ours and "tracking_lin_vel" not in ours
     assert "goal_velocity" not in variant and "tracking_lin_vel" in variant
     assert variant["tracking_lin_vel"][1] == ours["goal_velocity"][1]  # same weight
     rest = set(ours) - {"goal_velocity"}
     assert rest == set(variant) - {"tracking_lin_vel"}
-    assert all(variant[k] == ours[k] for k in rest)
+    assert all(variant[k][1] == ours[k][1] for k in rest)  # same weights; the params are compared above
 
 
 # --------------------------------------------------------------------------- the model switches (dummy env)

@@ -88,6 +88,9 @@ class Go2TraverseStudentWoHoCfgPPO(Go2TraverseStudentCfgPPO):
     class student(Go2TraverseStudentCfgPPO.student):
         collision_steps = Go2TraverseWoHoCfgPPO.actor.collision_steps
 
+    class teacher(Go2TraverseWoHoCfgPPO.actor):
+        """The w/o H.O teacher's actor, exactly (its checkpoint loads only into the same network)."""
+
 
 # --------------------------------------------------------------------------- w/o imagination (not a Table II row)
 class Go2TraverseStudentWoImaginationCfgPPO(Go2TraverseStudentCfgPPO):
