@@ -37,6 +37,7 @@ __all__ = [
     "goal_velocity",
     "hip_position",
     "overspeed",
+    "wall_penetration",
     "yaw_tracking",
 ]
 
@@ -143,6 +144,14 @@ def collision_links(s) -> torch.Tensor:
     than newtons keeps Table III's weight −10 on a sane scale (a hard knock can reach hundreds of newtons).
     """
     return s.collision_labels.float().sum(dim=1)
+
+
+@reward
+def wall_penetration(s) -> torch.Tensor:
+    """Summed depth [m] by which spheres around the link bodies reach into the boxes of envs whose walls are
+    penetrable now (``penetrable_walls``, the penetrable-wall stage of ``cfg.obstacles.penetrable``); 0 where the
+    walls are solid, whose contact is the collision terms' business instead."""
+    return s.penetrable_walls.depth(s.sim.data_view("xpos"), s.course.centers, s.course.halves)
 
 
 # --------------------------------------------------------------------------- regularisation

@@ -36,6 +36,22 @@ class Go2TraverseCfg(Go2FlatCfg):
         stall_timeout_s = 0.0
         stall_progress = 0.1  # [m]
 
+        class penetrable:
+            # The penetrable-wall stage (legged_traverse/terrain/penetrable_walls.py, docs/guides/curriculum.md): the
+            # walls of these obstacle types start penetrable, no contact but the wall_penetration reward term instead,
+            # and turn solid over the ramp below. [] = off.
+            types: list = []
+            # Ramp of the probability that a reset env of a listed type gets solid walls, 0 at solid_from_step to 1 at
+            # solid_full_step, in policy steps of the env's common_step_counter: iterations x
+            # runner.num_steps_per_env (24), e.g. 48000 = iteration 2000. Equal: all solid from that step on.
+            solid_from_step = 0
+            solid_full_step = 0
+            # [m] One radius for spheres around every link body's origin. Not per-link radii from the collision geoms:
+            # a sphere that covers the trunk box (0.2 m) is wider than any crack, so it would charge an upright robot
+            # centred in the crack as much as a rolled one. The thigh, calf and foot origins, |y| 0.14-0.17 m in the
+            # default pose, are the widest points of an upright robot; 0.02 m is about the legs' half thickness.
+            penetration_link_radius = 0.02
+
     class collision_domain:
         size = [0.90, 0.40, 0.50]  # [m] length x width x height, centred on the base in its yaw frame
         resolution = 0.05  # [m]; must divide every extent
@@ -83,6 +99,10 @@ class Go2TraverseCfg(Go2FlatCfg):
             # Not in Table III: a one-off bonus on crossing the goal line (500 x 0.02 s = +10, the fall penalty's
             # mirror). 0 = off (docs/experiments/2026-12-14_highland.md).
             goal_reached = 0.0
+            # Penetrable-wall stage only (obstacles.penetrable): summed depth [m] of the link spheres in penetrable
+            # walls. 0 = off. Suggested with the stage on: -5.0 (untrained guess; an upright Go2 centred in a 0.28 m
+            # crack reaches 0.32 m in, -1.6 per s, about the goal-velocity reward; docs/guides/curriculum.md).
+            wall_penetration = 0.0
 
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)

@@ -7,7 +7,9 @@ import torch
 from legged_traverse.envs import collision
 from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.sim.scene import Scene, build_scene
+from legged_traverse.sim.warp_sim import body_ids
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
+from legged_traverse.terrain.penetrable_walls import PenetrableWalls, penetrable_settings
 from legged_traverse.utils.host_syncs import env_mask
 from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat
 
@@ -32,6 +34,7 @@ class LeggedTraverse(LeggedRobot):
         super()._validate_cfg()
         o = self.cfg.obstacles
         make_obstacles(o)  # unknown names / bad proportions / reversed ranges fail at start-up
+        penetrable_settings(o)  # the penetrable-wall stage's types, ramp and radius
         if not float(o.lane_half_width) > 0.0:
             raise ValueError(f"obstacles.lane_half_width must be positive, got {o.lane_half_width}")
         if float(o.stall_timeout_s) < 0.0 or (float(o.stall_timeout_s) > 0.0 and not float(o.stall_progress) > 0.0):
@@ -66,6 +69,8 @@ class LeggedTraverse(LeggedRobot):
         super()._init_buffers()
         dev = self.device
         self.course = ObstacleCourse(self.cfg.obstacles, self.num_envs, dev)
+        links = torch.tensor(body_ids(self.scene.model, self.link_names), device=dev, dtype=torch.long)
+        self.penetrable_walls = PenetrableWalls(self.cfg.obstacles, self.course.type_idx, self.course.names, links)
         cd = self.cfg.collision_domain
         self.domain_offsets = collision.grid_offsets(tuple(cd.size), float(cd.resolution), dev)
         adr = torch.tensor(self.scene.obstacle_contacts.adr, device=dev, dtype=torch.long)
@@ -146,19 +151,25 @@ class LeggedTraverse(LeggedRobot):
             log[f"/curriculum/level_{name}"] = level
         for name, rate in self.course.fall_rate_per_type().items():
             log[f"/curriculum/fall_rate_{name}"] = rate
+        for name, fraction in self.penetrable_walls.solid_fraction_per_type().items():
+            log[f"/curriculum/solid_fraction_{name}"] = fraction
         return log
 
     # ------------------------------------------------------------------ curriculum in checkpoints
     def curriculum_state(self) -> dict:
-        return {"obstacle_course": self.course.state_dict()}
+        # the policy-step counter is the clock of the penetrable-wall stage: a resume carries the stage on exactly
+        return {"obstacle_course": self.course.state_dict(), "common_step_counter": self.common_step_counter}
 
     def load_curriculum_state(self, state: dict) -> None:
-        """Resume the obstacle levels of a checkpoint and rebuild every env's obstacle to match."""
+        """Resume the policy-step counter and the obstacle levels of a checkpoint, and rebuild every env's obstacle
+        (and its solid/penetrable draw) to match."""
+        self.common_step_counter = int(state.get("common_step_counter", self.common_step_counter))
         if "obstacle_course" not in state:
             return
         self.course.load_state_dict(state["obstacle_course"])
         every = torch.arange(self.num_envs, device=self.device)
         self.course.rebuild(every)
+        self.penetrable_walls.redraw(every, self.common_step_counter)
         self._write_slot_geometry(every)
 
     # ------------------------------------------------------------------ resets
@@ -173,6 +184,7 @@ class LeggedTraverse(LeggedRobot):
         self.course.record_episodes(mask, stepped, ~self.time_out_buf)
         super().reset_idx(mask)
         self.course.rebuild(mask)
+        self.penetrable_walls.redraw(mask, self.common_step_counter)
         self._write_slot_geometry(mask)
         self.commanded_distance.masked_fill_(mask, 0.0)
         self.start_pos.copy_(torch.where(mask.unsqueeze(1), self.sim.qpos[:, 0:3], self.start_pos))
@@ -193,13 +205,14 @@ class LeggedTraverse(LeggedRobot):
 
     def _write_slot_geometry(self, envs: torch.Tensor) -> None:
         """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms,
-        bounding data included. No host sync: every world's slots are rewritten, the others with what they held."""
+        bounding data included; the boxes of penetrable walls are parked instead. No host sync: every world's slots
+        are rewritten, the others with what they held."""
         mask, cols = env_mask(envs, self.num_envs), self.slot_geoms
         keep = mask.view(-1, 1, 1)
-        halves = self.course.halves
+        centers, halves = self.penetrable_walls.physical_boxes(self.course.centers, self.course.halves)
         aabb = self.sim.model_view("geom_aabb")  # (n, ngeom, 2, 3): local-frame centre and half size
         for view, value in (
-            (self.sim.model_view("geom_pos"), self.course.centers),
+            (self.sim.model_view("geom_pos"), centers),
             (self.sim.model_view("geom_size"), halves),
             (self.sim.model_view("geom_rbound"), torch.norm(halves, dim=-1)),
             (aabb[:, :, 0], torch.zeros_like(halves)),
