@@ -259,6 +259,9 @@ class NoStage:
     def physical_boxes(self, centers, halves):
         return centers, halves
 
+    def depth(self, body_pos, centers, halves) -> torch.Tensor:
+        return torch.zeros(body_pos.shape[0])
+
     def solid_fraction_per_type(self) -> dict:
         return {}
 

@@ -29,6 +29,7 @@ NEW_TERMS = {
     "hip_position",
     "collision_links",
     "overspeed",
+    "wall_penetration",
     "delta_torques",
     "action_rate_norm",
     "dof_error",
@@ -111,6 +112,7 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
         goal_crossed=r(n) > 0,
         reset_buf=r(n) > 0,
         time_out_buf=r(n) > 0,
+        wall_penetration_depth=r(n).abs(),
     )
 
 

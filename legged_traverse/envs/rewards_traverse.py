@@ -148,10 +148,10 @@ def collision_links(s) -> torch.Tensor:
 
 @reward
 def wall_penetration(s) -> torch.Tensor:
-    """Summed depth [m] by which spheres around the link bodies reach into the boxes of envs whose walls are
-    penetrable now (``penetrable_walls``, the penetrable-wall stage of ``cfg.obstacles.penetrable``); 0 where the
-    walls are solid, whose contact is the collision terms' business instead."""
-    return s.penetrable_walls.depth(s.sim.data_view("xpos"), s.course.centers, s.course.halves)
+    """``wall_penetration_depth`` (n,): the summed depth [m] by which spheres around the link bodies reach into the
+    boxes of envs whose walls are penetrable now (the penetrable-wall stage, ``cfg.obstacles.penetrable``); 0 where
+    the walls are solid, whose contacts are the collision terms' business instead."""
+    return s.wall_penetration_depth.clone()
 
 
 # --------------------------------------------------------------------------- regularisation

@@ -24,7 +24,8 @@ class LeggedTraverse(LeggedRobot):
     Extra state: ``course`` (types, levels, boxes), ``link_obstacle_force`` (n, links) [N],
     ``collision_labels`` c_t (n, links) bool, ``collision_domain`` h_t (n, points) bool,
     ``commanded_distance`` and ``start_pos`` for the curriculum, ``passed_goal`` (the base got past the obstacle's goal
-    line this episode) and ``goal_crossed`` (it first did on this step).
+    line this episode) and ``goal_crossed`` (it first did on this step); ``penetrable_walls`` and
+    ``wall_penetration_depth`` (n,) [m] for the penetrable-wall stage (``cfg.obstacles.penetrable``).
     """
 
     def batched_fields(self) -> tuple[str, ...]:
@@ -103,6 +104,8 @@ class LeggedTraverse(LeggedRobot):
             self.is_foot,
             bool(self.cfg.asset.feet_support_is_ground),
         )
+        body_pos, course = self.sim.data_view("xpos"), self.course  # link spheres in penetrable walls (0 if solid)
+        self.wall_penetration_depth = self.penetrable_walls.depth(body_pos, course.centers, course.halves)
 
     def _update_collision_domain(self) -> None:
         """h_t of every env from its base pose and its obstacle's boxes."""
