@@ -38,6 +38,7 @@ __all__ = [
     "goal_velocity",
     "hip_position",
     "overspeed",
+    "wall_penetration",
     "yaw_tracking",
 ]
 
@@ -142,6 +143,14 @@ def collision_links(s) -> torch.Tensor:
     than newtons keeps Table III's weight −10 on a sane scale (a hard knock can reach hundreds of newtons).
     """
     return s.collision_labels.float().sum(dim=1)
+
+
+@reward
+def wall_penetration(s) -> torch.Tensor:
+    """``wall_penetration_depth`` (n,): the summed depth [m] by which spheres around the link bodies reach into the
+    boxes of envs whose walls are penetrable now (the penetrable-wall stage, ``cfg.obstacles.penetrable``); 0 where
+    the walls are solid, whose contacts are the collision terms' business instead."""
+    return s.wall_penetration_depth.clone()
 
 
 # --------------------------------------------------------------------------- regularisation
