@@ -21,6 +21,8 @@ RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.
 
 
 class LeggedRobotCfg:
+    """Env config of the base :class:`~legged_traverse.envs.legged_robot.LeggedRobot`; tasks subclass its groups."""
+
     class env:
         num_envs = 4096
         num_actions = 12
@@ -100,8 +102,10 @@ class LeggedRobotCfg:
             dof_pos_limits = -0.0
 
         class params:
-            """Each term's keyword parameters, by term name (the term's scale is in ``scales``); every parameter a
-            term takes must be given here, for the terms with a non-zero scale."""
+            """Each term's keyword parameters, by term name (the term's scale is in ``scales``).
+
+            Every parameter a term takes must be given here, for the terms with a non-zero scale.
+            """
 
             class tracking_lin_vel:
                 sigma = 0.25
@@ -125,8 +129,10 @@ class LeggedRobotCfg:
         soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises (the env's soft limits)
 
     class terminations:
-        """Terms that end an episode (``envs/terminations.py`` and the task's own), each a group of its parameters;
-        ``None`` turns an inherited term off. Each logs the share of finished episodes it ended under ``Episode/``."""
+        """Terms that end an episode (``envs/terminations.py`` and the task's own), each a group of its parameters.
+
+        ``None`` turns an inherited term off. Each logs the share of finished episodes it ended under ``Episode/``.
+        """
 
         class time_out:
             """``env.episode_length_s`` reached: a time-out, bootstrapped by PPO."""
@@ -186,6 +192,8 @@ moved_key("rewards.collision_force_saturation", "rewards.params.collision_force.
 
 
 class LeggedRobotCfgPPO:
+    """Train config (runner, algorithm, models) of the base env; tasks subclass its groups."""
+
     seed = 1
 
     class runner:

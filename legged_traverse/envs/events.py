@@ -1,5 +1,7 @@
-"""Domain randomisation and pushes: draws per env, written into the batched model fields in place. Pushes run on
-per-env timers (one countdown per env, drawn at its reset), so the envs are not all pushed in the same step.
+"""Domain randomisation and pushes: draws per env, written into the batched model fields in place.
+
+Pushes run on per-env timers (one countdown per env, drawn at its reset), so the envs are not all pushed in the same
+step.
 
 The draws are kept by the env (``dr_*`` buffers) and exposed as the ``privileged`` observation group.
 """
@@ -47,8 +49,10 @@ def draw_push_countdown(interval: int, n: int, device) -> torch.Tensor:
 
 
 def advance_push_timers(countdown: torch.Tensor, interval: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """One policy step of the per-env push timers: ``(new countdown, envs pushed now)``; a pushed env's timer
-    starts again at ``interval``. Shape: (n,) each."""
+    """One policy step of the per-env push timers: ``(new countdown, envs pushed now)``, each of shape (n,).
+
+    A pushed env's timer starts again at ``interval``.
+    """
     left = countdown - 1
     due = left <= 0
     return torch.where(due, torch.full_like(left, interval), left), due

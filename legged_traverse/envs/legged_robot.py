@@ -213,9 +213,19 @@ class LeggedRobot(VecEnv):
 
     # ================================================================== VecEnv
     def get_observations(self) -> TensorDict:
+        """The observation groups of the current step (as :meth:`step` last returned them)."""
         return self.obs
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        """Apply clipped actions as joint targets, step the physics for one policy step and reset finished envs.
+
+        Args:
+            actions: Policy actions, scaled by ``control.action_scale`` around the default joint positions.
+                Shape: (num_envs, num_actions).
+
+        Returns:
+            ``(observations, rewards, dones, extras)``: rsl-rl's VecEnv step tuple.
+        """
         clip = self.cfg.normalization.clip_actions
         self.actions = torch.clip(actions.to(self.device), -clip, clip)
         self.sim.ctrl.copy_(self.default_dof_pos + self.cfg.control.action_scale * self.actions)
@@ -240,13 +250,15 @@ class LeggedRobot(VecEnv):
         return self.obs, self.rew_buf, self.reset_buf, self.extras
 
     def check_health(self) -> None:
-        """Read the physics health flags on the host: raise :class:`~legged_traverse.sim.warp_sim.SimOverflowError`
-        on a contact/constraint buffer overflow since the last check, and add the worlds where EPA dropped a contact
-        to ``epa_dropped_total``.
+        """Read the physics health flags on the host.
+
+        Raises :class:`~legged_traverse.sim.warp_sim.SimOverflowError` on a contact/constraint buffer overflow since
+        the last check, and adds the worlds where EPA dropped a contact to ``epa_dropped_total``.
 
         This is a host sync: call it once per learning iteration (the runner's log step). Once it has been called
         from outside, :meth:`step` no longer checks by itself every ``sim.overflow_check_interval`` steps, so the
-        steps stay free of host syncs."""
+        steps stay free of host syncs.
+        """
         self._health_checked_by_caller = True
         with torch.inference_mode():  # the counters are updated in the rollout, under rsl-rl's inference mode
             self._read_health()
@@ -258,9 +270,11 @@ class LeggedRobot(VecEnv):
 
     # ================================================================== step parts
     def _guard_physics(self) -> None:
-        """Worlds whose state went non-finite are put back to a finite state at once and counted; they are reset as
-        terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the run: read in
-        :meth:`check_health`, or here every ``sim.overflow_check_interval`` steps while no caller does."""
+        """Put worlds whose state went non-finite back to a finite state at once, and count them.
+
+        They are reset as terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the
+        run: read in :meth:`check_health`, or here every ``sim.overflow_check_interval`` steps while no caller does.
+        """
         bad = self.sim.nonfinite_worlds()
         self.nonfinite_buf = bad
         self.nonfinite_total += bad.sum()
@@ -324,8 +338,10 @@ class LeggedRobot(VecEnv):
             self.sim.qvel[:, 0:2] = torch.where(due.unsqueeze(1), kick, self.sim.qvel[:, 0:2])
 
     def _check_termination(self) -> None:
-        """Evaluate every termination term (``cfg.terminations``) into its buffer; an episode ends where any fires or
-        the physics went non-finite, as a time-out where only time-out terms fire."""
+        """Evaluate every termination term (``cfg.terminations``) into its buffer.
+
+        An episode ends where any fires or the physics went non-finite, as a time-out where only time-out terms fire.
+        """
         self.reset_buf = self.nonfinite_buf.clone()
         time_out = torch.zeros_like(self.reset_buf)
         for term, fn in self.termination_terms.values():
@@ -360,8 +376,11 @@ class LeggedRobot(VecEnv):
         return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
 
     def _push_history(self, policy_obs: torch.Tensor) -> torch.Tensor:
-        """Append this step's policy observation to the history (the one place it advances); envs reset since the
-        last push start with their history filled by the current observation. Shape: (num_envs, K * dim)."""
+        """Append this step's policy observation to the history (the one place it advances).
+
+        Envs reset since the last push start with their history filled by the current observation.
+        Shape: (num_envs, K * dim).
+        """
         stacked = policy_obs.unsqueeze(1).expand(-1, self.history_length, -1)
         if self.history is None:
             self.history = stacked.clone()
@@ -424,7 +443,8 @@ class LeggedRobot(VecEnv):
     def _redraw_physics(self, mask: torch.Tensor) -> None:
         """New friction, base mass, CoM and motor strength for the worlds in ``mask``, written into the batched model.
 
-        Drawn for every env and kept for the masked ones (``torch.where``), so no count reaches the host."""
+        Drawn for every env and kept for the masked ones (``torch.where``), so no count reaches the host.
+        """
         draws = events.draw_physics(self.cfg.domain_rand, self.num_envs, self.num_actions, self.device)
 
         def keep(new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
@@ -447,12 +467,14 @@ class LeggedRobot(VecEnv):
         bias[:, :, 2].copy_(keep(-kd * strength, bias[:, :, 2]))
 
     def _log_episodes(self, envs: torch.Tensor) -> None:
-        """Episode statistics of finished envs, put in ``extras["log"]`` beside the per-step metrics: rsl-rl's logger
-        reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps both. Names without a
-        slash are logged under ``Episode/``.
+        """Put the episode statistics of finished envs in ``extras["log"]`` beside the per-step metrics.
+
+        rsl-rl's logger reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps
+        both. Names without a slash are logged under ``Episode/``.
 
         ``envs`` (mask or ids) are the finished envs. The keys are there on every step, so that no host sync decides
-        them: a step on which no episode finished repeats the values of the last one that did (0 before any)."""
+        them: a step on which no episode finished repeats the values of the last one that did (0 before any).
+        """
         mask = env_mask(envs, self.num_envs)
         ep = {
             f"rew_{k}": self._finished_mean(v, mask) / self.max_episode_length_s for k, v in self.episode_sums.items()
@@ -479,9 +501,12 @@ class LeggedRobot(VecEnv):
 
     # ================================================================== curriculum in checkpoints
     def curriculum_state(self) -> dict:
-        """Curriculum progress that a checkpoint keeps, so a resumed run does not start over at the easiest level
-        (legged_gym forgets it). None here; tasks with a curriculum override this and :meth:`load_curriculum_state`."""
+        """Curriculum progress that a checkpoint keeps.
+
+        A resumed run then does not start over at the easiest level (legged_gym forgets it). None here; tasks with a
+        curriculum override this and :meth:`load_curriculum_state`.
+        """
         return {}
 
     def load_curriculum_state(self, state: dict) -> None:
-        pass
+        """Restore what :meth:`curriculum_state` returned; nothing here, as the base env has no curriculum."""

@@ -111,11 +111,13 @@ def feet_clearance(s, target: float) -> torch.Tensor:
 # --------------------------------------------------------------------------- regularisation
 @reward
 def lin_vel_z(s) -> torch.Tensor:
+    """Squared vertical base speed [m²/s²]."""
     return torch.square(s.base_lin_vel[:, 2])
 
 
 @reward
 def ang_vel_xy(s) -> torch.Tensor:
+    """Squared roll and pitch rates of the base, summed [rad²/s²]."""
     return torch.sum(torch.square(s.base_ang_vel[:, :2]), dim=1)
 
 
@@ -133,21 +135,25 @@ def base_height(s, target: float) -> torch.Tensor:
 
 @reward
 def torques(s) -> torch.Tensor:
+    """Squared joint torques, summed [N²m²]."""
     return torch.sum(torch.square(s.torques), dim=1)
 
 
 @reward
 def dof_vel(s) -> torch.Tensor:
+    """Squared joint speeds, summed [rad²/s²]."""
     return torch.sum(torch.square(s.dof_vel), dim=1)
 
 
 @reward
 def dof_acc(s) -> torch.Tensor:
+    """Squared joint accelerations over one policy step, summed [rad²/s⁴]."""
     return torch.sum(torch.square((s.last_dof_vel - s.dof_vel) / s.policy_dt), dim=1)
 
 
 @reward
 def action_rate(s) -> torch.Tensor:
+    """Squared change of the actions since the last policy step, summed."""
     return torch.sum(torch.square(s.last_actions - s.actions), dim=1)
 
 
@@ -159,7 +165,8 @@ def collision(s) -> torch.Tensor:
 
 @reward
 def collision_force(s, saturation: float) -> torch.Tensor:
-    """Contact force on the penalised links, each link's share saturating at one:
+    """Contact force on the penalised links, each link's share saturating at one.
+
     ``sum_i min(|F_i| / F_sat, 1)`` with ``F_sat = saturation`` [N].
 
     Table III's collision term is "the forces applied to each link" (eq. 7). In newtons it would outweigh every other

@@ -77,8 +77,11 @@ def time_out(s) -> torch.Tensor:
 
 @termination("fell_by_contact", "contact_fall_buf")
 def base_contact(s) -> torch.Tensor:
-    """A link of ``asset.terminate_after_contacts_on`` (e.g. the base) touches the floor with more than
-    ``asset.contact_force_threshold``, the contact threshold every contact check of the env uses."""
+    """A link of ``asset.terminate_after_contacts_on`` (e.g. the base) touches the floor.
+
+    Touching is a force above ``asset.contact_force_threshold``, the contact threshold every contact check of the env
+    uses.
+    """
     contact = s.link_floor_force[:, s.termination_idx] > s.cfg.asset.contact_force_threshold
     return contact.any(dim=1)
 
