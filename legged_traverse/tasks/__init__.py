@@ -1,5 +1,7 @@
-"""The built-in tasks, one package each; importing this package registers them all with
-:data:`legged_traverse.registry.task_registry` (each package's ``__init__`` registers its own tasks).
+"""The built-in tasks, one package each.
+
+Importing this package registers them all with :data:`legged_traverse.registry.task_registry` (each package's
+``__init__`` registers its own tasks).
 
 * :mod:`legged_traverse.tasks.flat`: ``go2_flat``, velocity tracking on flat ground.
 * :mod:`legged_traverse.tasks.traverse`: ``go2_traverse`` (the teacher) and ``go2_traverse_student``, walking into

@@ -23,8 +23,9 @@ class ObstacleTask(Protocol):
 
 @runtime_checkable
 class CollisionTask(ObstacleTask, Protocol):
-    """An obstacle task env that senses collisions with its obstacles (the collision domain comes from the course's
-    boxes).
+    """An obstacle task env that senses collisions with its obstacles.
+
+    The collision domain comes from the course's boxes.
 
     Attributes:
         collision_domain: h_t, which grid points around the base lie inside an obstacle. Shape: (n, points), bool.

@@ -1,5 +1,8 @@
-"""The ``go2_flat`` task: the base :class:`~legged_traverse.envs.legged_robot.LeggedRobot` with the Go2 on flat
-ground (its configs in :mod:`legged_traverse.tasks.flat.go2_flat_config`)."""
+"""The ``go2_flat`` task: the base env with the Go2 on flat ground.
+
+The env is :class:`~legged_traverse.envs.legged_robot.LeggedRobot`; its configs are in
+:mod:`legged_traverse.tasks.flat.go2_flat_config`.
+"""
 
 from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.registry import task_registry

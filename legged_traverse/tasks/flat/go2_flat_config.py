@@ -11,6 +11,8 @@ GO2_LINKS = ["base"] + [f"{leg}_{part}" for part in ("hip", "thigh", "calf", "fo
 
 
 class Go2FlatCfg(LeggedRobotCfg):
+    """Env config of ``go2_flat``: the Go2 on flat ground, tracking velocity commands."""
+
     class env(LeggedRobotCfg.env):
         num_envs = 4096
 
@@ -52,6 +54,8 @@ class Go2FlatCfg(LeggedRobotCfg):
 
 
 class Go2FlatCfgPPO(LeggedRobotCfgPPO):
+    """Train config of ``go2_flat``: PPO with MLP actor and critic."""
+
     class runner(LeggedRobotCfgPPO.runner):
         experiment_name = "go2_flat"
         max_iterations = 1500

@@ -11,6 +11,7 @@ def grid_offsets(size: tuple[float, float, float], resolution: float, device=Non
     Args:
         size: Box extent (length x, width y, height z) [m], centred on the robot.
         resolution: Cell edge [m]; must divide every extent.
+        device: Torch device of the result (default: torch's default device).
 
     Returns:
         Shape: (nx * ny * nz, 3), ordered with x varying fastest, then y, then z.
@@ -29,7 +30,8 @@ def grid_offsets(size: tuple[float, float, float], resolution: float, device=Non
             )
         counts.append(int(round(n)))
     axes = [
-        (torch.arange(n, dtype=torch.float, device=device) + 0.5) * resolution - e / 2 for n, e in zip(counts, size)
+        (torch.arange(n, dtype=torch.float, device=device) + 0.5) * resolution - e / 2
+        for n, e in zip(counts, size, strict=True)
     ]
     z, y, x = torch.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
     return torch.stack([x.flatten(), y.flatten(), z.flatten()], dim=1)
@@ -82,6 +84,7 @@ def link_collisions(
         force: Net obstacle contact force per link, world frame. Shape: (n, links, 3).
         threshold: [N].
         is_foot: Which links are feet. Shape: (links,), boolean.
+        feet_support_is_ground: Whether a foot whose force is mostly vertical counts as support, not collision.
 
     Returns:
         Shape: (n, links), boolean.

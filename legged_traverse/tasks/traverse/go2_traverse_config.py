@@ -1,5 +1,8 @@
-"""Unitree Go2 walking into obstacles it cannot see: the ``go2_traverse`` task and its teacher (paper §II, Tables
-I, III and V). The student's configs are in :mod:`legged_traverse.tasks.traverse.go2_traverse_student_config`."""
+"""Unitree Go2 walking into obstacles it cannot see: the ``go2_traverse`` task and its teacher.
+
+Paper §II, Tables I, III and V. The student's configs are in
+:mod:`legged_traverse.tasks.traverse.go2_traverse_student_config`.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +11,8 @@ from legged_traverse.utils.config import moved_key
 
 
 class Go2TraverseCfg(Go2FlatCfg):
+    """Env config of ``go2_traverse``: the Go2 on an obstacle course, with the traverse rewards and terminations."""
+
     class commands(Go2FlatCfg.commands):
         heading_command = True
 

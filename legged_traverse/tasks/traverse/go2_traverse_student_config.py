@@ -1,5 +1,7 @@
-"""The ``go2_traverse_student`` task: the student sees the go2_traverse world through proprioception only, and is
-distilled from the go2_traverse teacher (paper §II-C, Table I)."""
+"""The ``go2_traverse_student`` task: a proprioception-only student distilled from the go2_traverse teacher.
+
+The student sees the go2_traverse world through proprioception only (paper §II-C, Table I).
+"""
 
 from __future__ import annotations
 

@@ -18,8 +18,9 @@ from legged_traverse.tasks.traverse.go2_traverse_student_config import Go2Traver
 
 # --------------------------------------------------------------------------- w/o R.V
 class Go2TraverseWoRvCfg(Go2TraverseCfg):
-    """ "Ours w/o R.V": the ordinary linear-velocity tracking reward of legged_gym instead of the heading-constrained
-    one (paper §III "Compared Method").
+    """Variant "Ours w/o R.V": legged_gym's linear-velocity tracking reward instead of the heading-constrained one.
+
+    Paper §III "Compared Method".
 
     ``goal_velocity`` (eq. 4-5) is off and ``tracking_lin_vel`` (exp(-|v_xy - v_cmd,xy|² / σ) in the base frame) takes
     its scale, so the robot is paid for its own forward speed whatever its heading. The heading command itself, the
@@ -41,7 +42,7 @@ class Go2TraverseWoRvCfgPPO(Go2TraverseCfgPPO):
 
 # --------------------------------------------------------------------------- w/o Col
 class Go2TraverseWoColCfgPPO(Go2TraverseCfgPPO):
-    """ "Ours w/o Col": trained without the collision estimator.
+    """Variant "Ours w/o Col": trained without the collision estimator.
 
     The teacher's actor has no collision estimator (``actor.collision_estimate = False``): its policy MLP reads
     (o_t, p_t, e_t, v̂_t), without ĉ_t, and PPOAux has no BCE loss (``collision_coef = 0``). The env is unchanged
@@ -62,7 +63,7 @@ class Go2TraverseWoColCfgPPO(Go2TraverseCfgPPO):
 
 # --------------------------------------------------------------------------- w/o H.O
 class Go2TraverseWoHoCfgPPO(Go2TraverseCfgPPO):
-    """ "Ours w/o H.O": the collision estimator trained without history observation (paper §III's list).
+    """Variant "Ours w/o H.O": the collision estimator trained without history observation (paper §III's list).
 
     The estimator reads one step of proprioception instead of ten (``actor.collision_steps = 1``); the paper's
     discussion of this row is the value of history for estimating collisions from proprioception. Everything else,
@@ -142,7 +143,9 @@ class Go2TraverseBaselineCfgPPO(Go2TraverseCfgPPO):
         }
 
     class actor(Go2FlatCfgPPO.actor):
-        """rsl-rl's MLPModel with the teacher's policy-MLP size; not a subclass of the teacher's actor group, whose
-        estimator settings an MLPModel does not take."""
+        """rsl-rl's MLPModel with the teacher's policy-MLP size.
+
+        Not a subclass of the teacher's actor group, whose estimator settings an MLPModel does not take.
+        """
 
         hidden_dims = Go2TraverseCfgPPO.actor.hidden_dims

@@ -47,8 +47,12 @@ FEET_STUMBLE_RATIO = 4.0  # Table III: |F_hor| > 4 |F_ver|
 
 # --------------------------------------------------------------------------- task
 def _speed_along_heading(s) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """``(v_cmd, p, moving)``: the commanded speed, the forward base speed projected onto the commanded heading, and
-    whether the command is to walk (at least ``cfg.commands.small_command_threshold``). Each shape: (n,)."""
+    """The commanded speed, the base speed along the commanded heading and whether the command is to walk.
+
+    Returns:
+        ``(v_cmd, p, moving)``: the commanded speed, the forward base speed projected onto the commanded heading, and
+        whether the command is to walk (at least ``cfg.commands.small_command_threshold``). Each shape: (n,).
+    """
     v_cmd = s.commands[:, 0]
     p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
     return v_cmd, p, v_cmd >= s.cfg.commands.small_command_threshold
@@ -93,8 +97,9 @@ def overspeed(s) -> torch.Tensor:
 
 @reward
 def goal_reached(s) -> torch.Tensor:
-    """1 on the one step of an episode where the base first crosses its obstacle's goal line (``goal_crossed``),
-    unless that step ends the episode as a failure (``reset_buf`` and not ``time_out_buf``): as in ``evaluate``, a
+    """1 on the one step of an episode where the base first crosses its obstacle's goal line (``goal_crossed``).
+
+    Not paid if that step ends the episode as a failure (``reset_buf`` and not ``time_out_buf``): as in ``evaluate``, a
     crossing while falling is no success, and a lunge over the line must not cancel the fall penalty.
 
     Not in Table III. Getting over an obstacle pays, on its own, only the goal-velocity reward of walking on
@@ -147,9 +152,12 @@ def collision_links(s) -> torch.Tensor:
 
 @reward
 def wall_penetration(s) -> torch.Tensor:
-    """``wall_penetration_depth`` (n,): the summed depth [m] by which spheres around the link bodies reach into the
-    boxes of envs whose walls are penetrable now (the penetrable-wall stage, ``cfg.obstacles.penetrable``); 0 where
-    the walls are solid, whose contacts are the collision terms' business instead."""
+    """``wall_penetration_depth`` (n,): how deep [m] the links reach into penetrable walls.
+
+    The summed depth by which spheres around the link bodies reach into the boxes of envs whose walls are penetrable
+    now (the penetrable-wall stage, ``cfg.obstacles.penetrable``); 0 where the walls are solid, whose contacts are the
+    collision terms' business instead.
+    """
     return s.wall_penetration_depth.clone()
 
 

@@ -19,8 +19,9 @@ MIN_COMMANDED_DISTANCE = 0.2  # [m] episodes commanded less than this are left o
 
 
 class LeggedTraverse(LeggedRobot):
-    """:class:`LeggedRobot` plus an obstacle course (``cfg.obstacles``) and the collision observations. Its own
-    terms (rewards, observations, the lane and stall terminations) are in this package's modules.
+    """:class:`LeggedRobot` plus an obstacle course (``cfg.obstacles``) and the collision observations.
+
+    Its own terms (rewards, observations, the lane and stall terminations) are in this package's modules.
 
     Extra state: ``course`` (types, levels, boxes), ``link_obstacle_force`` (n, links) [N],
     ``collision_labels`` c_t (n, links) bool, ``collision_domain`` h_t (n, points) bool,
@@ -30,6 +31,7 @@ class LeggedTraverse(LeggedRobot):
     """
 
     def batched_fields(self) -> tuple[str, ...]:
+        """The base env's per-world fields plus the obstacle slot geoms' fields."""
         return super().batched_fields() + SLOT_FIELDS
 
     def _validate_cfg(self) -> None:
@@ -144,12 +146,15 @@ class LeggedTraverse(LeggedRobot):
 
     # ------------------------------------------------------------------ curriculum in checkpoints
     def curriculum_state(self) -> dict:
+        """The obstacle course's levels and the policy-step counter, for a checkpoint."""
         # the policy-step counter is the clock of the penetrable-wall stage: a resume carries the stage on exactly
         return {"obstacle_course": self.course.state_dict(), "common_step_counter": self.common_step_counter}
 
     def load_curriculum_state(self, state: dict) -> None:
-        """Resume the policy-step counter and the obstacle levels of a checkpoint, and rebuild every env's obstacle
-        (and its solid/penetrable draw) to match."""
+        """Resume the policy-step counter and the obstacle levels of a checkpoint.
+
+        Every env's obstacle (and its solid/penetrable draw) is rebuilt to match.
+        """
         self.common_step_counter = int(state.get("common_step_counter", self.common_step_counter))
         if "obstacle_course" not in state:
             return
@@ -184,16 +189,19 @@ class LeggedTraverse(LeggedRobot):
 
         A fall ends an episode early, so it is judged against what the whole episode would have asked for (the rest
         at the last command): walking a metre and falling never counts as a pass. Envs that have not taken a step
-        (the reset at start-up) get 0, which leaves their level alone."""
+        (the reset at start-up) get 0, which leaves their level alone.
+        """
         left = (self.max_episode_length - self.episode_length_buf).clamp(min=0) * self.policy_dt
         fell = ~self.time_out_buf
         rest = torch.norm(self.commands[:, :2], dim=1) * left * fell
         return (self.commanded_distance + rest) * (self.episode_length_buf > 0)
 
     def _write_slot_geometry(self, envs: torch.Tensor) -> None:
-        """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms,
-        bounding data included; the boxes of penetrable walls are parked instead. No host sync: every world's slots
-        are rewritten, the others with what they held."""
+        """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms.
+
+        Bounding data is included; the boxes of penetrable walls are parked instead. No host sync: every world's slots
+        are rewritten, the others with what they held.
+        """
         mask, cols = env_mask(envs, self.num_envs), self.slot_geoms
         keep = mask.view(-1, 1, 1)
         centers, halves = self.penetrable_walls.physical_boxes(self.course.centers, self.course.halves)
