@@ -14,17 +14,23 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class TaskSpec:
+    """What a task name stands for: its env class and its env and train config classes."""
+
     env_class: type
     env_cfg_class: type
     train_cfg_class: type
 
 
 class UnknownTaskError(KeyError):
+    """A task name that is not registered; the message lists the registered ones."""
+
     def __str__(self) -> str:  # KeyError would quote the message
         return str(self.args[0])
 
 
 class TaskRegistry:
+    """Task names mapped to their :class:`TaskSpec`; the built-in tasks are loaded on the first look-up."""
+
     def __init__(self) -> None:
         self._tasks: dict[str, TaskSpec] = {}
         self._builtin_loaded = False
@@ -35,16 +41,27 @@ class TaskRegistry:
             import legged_traverse.tasks  # noqa: F401  (each task package registers its tasks)
 
     def register(self, name: str, env_class: type, env_cfg_class: type, train_cfg_class: type) -> None:
+        """Register (or replace) a task under ``name``.
+
+        Raises:
+            TypeError: if any of the three is an instance, not a class.
+        """
         if not all(isinstance(c, type) for c in (env_class, env_cfg_class, train_cfg_class)):
             raise TypeError(f"task {name!r}: register classes, not instances")
         self._tasks[name] = TaskSpec(env_class, env_cfg_class, train_cfg_class)
 
     @property
     def names(self) -> list[str]:
+        """The registered task names, sorted."""
         self._load_builtin()
         return sorted(self._tasks)
 
     def spec(self, name: str) -> TaskSpec:
+        """The :class:`TaskSpec` of ``name``.
+
+        Raises:
+            UnknownTaskError: if no task is registered under ``name``.
+        """
         self._load_builtin()
         if name not in self._tasks:
             raise UnknownTaskError(f"unknown task {name!r}; registered tasks: {', '.join(self.names)}")

@@ -1,5 +1,7 @@
-"""Rollout recordings for rerun (``.rrd`` files): bodies, skeleton, trunk box, command arrow, floor contacts and, on
-obstacle tasks, the obstacle meshes, the occupied collision-domain points and the links flagged as colliding.
+"""Rollout recordings for rerun (``.rrd`` files).
+
+They hold bodies, skeleton, trunk box, command arrow, floor contacts and, on obstacle tasks, the obstacle meshes, the
+occupied collision-domain points and the links flagged as colliding.
 
 rerun-sdk is imported here only, when a recording is asked for, so training runs without it.
 """
@@ -110,7 +112,7 @@ class RerunRecorder:
                     xpos[i][labels[i]],
                     radii=0.04,
                     colors=[[255, 0, 200]],
-                    labels=[n for n, hit in zip(self.link_names, labels[i]) if hit],
+                    labels=[n for n, hit in zip(self.link_names, labels[i], strict=True) if hit],
                 ),
             )
 

@@ -1,5 +1,7 @@
-"""Penetrable walls: a curriculum stage in which the boxes of chosen obstacle types are there for everything but the
-physics, so a teacher can learn a pose (the body rolled through a narrow crack) before the walls push back.
+"""Penetrable walls: a curriculum stage in which the walls of chosen obstacle types do not push back yet.
+
+The boxes of these types are there for everything but the physics, so a teacher can learn a pose (the body rolled
+through a narrow crack) before the walls push back.
 
 Settings: ``cfg.obstacles.penetrable`` (``types``, ``solid_from_step``, ``solid_full_step``,
 ``penetration_link_radius``; a config without the group, or with ``types = []``, is off). At each reset an env of a
@@ -23,8 +25,10 @@ DEFAULT_LINK_RADIUS = 0.02  # [m] see Go2TraverseCfg.obstacles.penetrable
 
 
 def penetrable_settings(cfg_obstacles) -> tuple[list[str], int, int, float]:
-    """``(types, solid_from_step, solid_full_step, penetration_link_radius)`` of ``cfg_obstacles.penetrable``,
-    checked; a config without the group gives ``([], 0, 0, DEFAULT_LINK_RADIUS)``.
+    """The checked settings ``(types, solid_from_step, solid_full_step, penetration_link_radius)``.
+
+    They are read from ``cfg_obstacles.penetrable``; a config without the group gives
+    ``([], 0, 0, DEFAULT_LINK_RADIUS)``.
 
     Raises:
         KeyError: for a type name that is no registered obstacle type.
@@ -49,8 +53,11 @@ def penetrable_settings(cfg_obstacles) -> tuple[list[str], int, int, float]:
 
 
 def solid_probability(step: int, solid_from_step: int, solid_full_step: int) -> float:
-    """Probability that a reset env of a listed type gets solid walls at policy step ``step``: 0 up to
-    ``solid_from_step``, linear to 1 at ``solid_full_step``, 1 after (a step from 0 to 1 there if both are equal)."""
+    """Probability that a reset env of a listed type gets solid walls at policy step ``step``.
+
+    It is 0 up to ``solid_from_step``, linear to 1 at ``solid_full_step``, 1 after (a step from 0 to 1 there if both are
+    equal).
+    """
     if step >= solid_full_step:
         return 1.0
     if step <= solid_from_step:
@@ -83,8 +90,10 @@ class PenetrableWalls:
         self._parked_half = torch.tensor(PARKED_HALF, device=dev)
 
     def redraw(self, envs: torch.Tensor, step: int) -> None:
-        """New solid/penetrable draws for ``envs`` (a boolean mask over all envs, or env ids) at policy step ``step``;
-        drawn for every env and kept for ``envs`` (no host sync)."""
+        """New solid/penetrable draws for ``envs`` (a boolean mask over all envs, or env ids) at policy step ``step``.
+
+        Drawn for every env and kept for ``envs`` (no host sync).
+        """
         if not self.active:
             return
         mask = env_mask(envs, self.listed_env.shape[0])
@@ -93,8 +102,11 @@ class PenetrableWalls:
         self.penetrable.copy_(torch.where(mask, self.listed_env & ~solid, self.penetrable))
 
     def physical_boxes(self, centers: torch.Tensor, halves: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """The boxes the physics gets: the course's ``centers`` / ``halves`` (n, slots, 3), with every slot of a
-        penetrable env parked (``PARKED_CENTER`` / ``PARKED_HALF``)."""
+        """The boxes the physics gets.
+
+        These are the course's ``centers`` / ``halves`` (n, slots, 3), with every slot of a penetrable env parked
+        (``PARKED_CENTER`` / ``PARKED_HALF``).
+        """
         if not self.active:
             return centers, halves
         park = self.penetrable.view(-1, 1, 1)

@@ -11,8 +11,9 @@ import torch
 
 
 def box_signed_distance(points: torch.Tensor, centers: torch.Tensor, halves: torch.Tensor) -> torch.Tensor:
-    """Signed distance [m] from each point to each axis-aligned box: positive outside, 0 on a face, negative inside
-    (minus the distance to the nearest face).
+    """Signed distance [m] from each point to each axis-aligned box.
+
+    Positive outside, 0 on a face, negative inside (minus the distance to the nearest face).
 
     Args:
         points: Query points. Shape: (..., P, 3).
@@ -37,10 +38,11 @@ def box_signed_distance(points: torch.Tensor, centers: torch.Tensor, halves: tor
 def sphere_penetration(
     points: torch.Tensor, radius: float, centers: torch.Tensor, halves: torch.Tensor
 ) -> torch.Tensor:
-    """Summed depth [m] by which spheres of ``radius`` around ``points`` reach into the boxes: for each sphere and
-    box ``max(radius - d, 0)``, ``d`` the signed distance of the centre, summed over spheres and boxes. A sphere
-    touching a face gives 0; one centred on a face gives ``radius``; one whose centre is ``e`` inside gives
-    ``radius + e``.
+    """Summed depth [m] by which spheres of ``radius`` around ``points`` reach into the boxes.
+
+    For each sphere and box ``max(radius - d, 0)``, ``d`` the signed distance of the centre, summed over spheres and
+    boxes. A sphere touching a face gives 0; one centred on a face gives ``radius``; one whose centre is ``e`` inside
+    gives ``radius + e``.
 
     Args:
         points: Sphere centres. Shape: (..., P, 3).

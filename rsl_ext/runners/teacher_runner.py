@@ -1,5 +1,8 @@
-"""OnPolicyRunner for the teacher: logs the estimators' quality and, given a recorder factory, records a few envs of
-one training rollout every ``record_interval`` iterations to ``<run>/recordings/it_<it>.rrd``."""
+"""OnPolicyRunner for the teacher: logs the estimators' quality and can record training rollouts.
+
+Given a recorder factory, it records a few envs of one training rollout every ``record_interval`` iterations to
+``<run>/recordings/it_<it>.rrd``.
+"""
 
 from __future__ import annotations
 
@@ -89,7 +92,7 @@ class TeacherRunner(LeggedOnPolicyRunner):
         if bool(seen.any()):
             writer.add_scalar("Estimator/collision_precision_mean", float(precision[seen].mean()), it)
             writer.add_scalar("Estimator/collision_recall_mean", float(recall[seen].mean()), it)
-        for axis, value in zip("xyz", metrics["velocity_rmse"].tolist()):
+        for axis, value in zip("xyz", metrics["velocity_rmse"].tolist(), strict=True):
             writer.add_scalar(f"Estimator/velocity_rmse_{axis}", value, it)
         writer.add_scalar("Estimator/roa_gap", float(metrics["roa_gap"]), it)
 
