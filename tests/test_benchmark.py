@@ -14,7 +14,7 @@ def test_benchmark_prints_one_json_line_per_env_count(capsys):
     benchmark.main(argv)
     out = capsys.readouterr().out.strip().splitlines()
     assert len(out) == 2
-    for line, n in zip(out, (2, 3)):
+    for line, n in zip(out, (2, 3), strict=True):
         figures = json.loads(line)
         assert figures["task"] == "go2_flat" and figures["num_envs"] == n and figures["card"] == "cpu"
         for key in ("physics_steps_per_s", "env_steps_per_s_physics", "bare_physics_steps_per_s"):

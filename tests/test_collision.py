@@ -115,7 +115,7 @@ def place_boxes(env, centers, halves):
     ids = torch.tensor([0])
     env.course.centers[0] = torch.tensor([[0.0, 0.0, -10.0]] * env.course.num_slots)
     env.course.halves[0] = torch.tensor([[0.01, 0.01, 0.01]] * env.course.num_slots)
-    for k, (c, h) in enumerate(zip(centers, halves)):
+    for k, (c, h) in enumerate(zip(centers, halves, strict=True)):
         env.course.centers[0, k] = torch.tensor(c)
         env.course.halves[0, k] = torch.tensor(h)
     env._write_slot_geometry(ids)
@@ -129,7 +129,7 @@ def settle(env, steps: int):
         env.step(torch.zeros(env.num_envs, env.num_actions))
         labels |= env.collision_labels[0]
         env.peak_force = torch.maximum(env.peak_force, env.link_obstacle_force[0])
-    return {name for name, hit in zip(env.link_names, labels.tolist()) if hit}
+    return {name for name, hit in zip(env.link_names, labels.tolist(), strict=True) if hit}
 
 
 def test_trunk_pressed_into_a_tunnel_ceiling():

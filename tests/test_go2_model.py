@@ -124,7 +124,7 @@ def test_stands_under_pd():
         for c in d.contact[: d.ncon]:
             pair = {int(c.geom[0]), int(c.geom[1])}
             assert not (floor in pair and pair & base_geoms), "trunk touched the floor"
-    assert 0.17 < zmin and zmax < 0.34, (zmin, zmax)
+    assert zmin > 0.17 and zmax < 0.34, (zmin, zmax)
     assert upmax < -0.95, upmax
     assert np.abs(d.qvel).max() < 0.05  # settled
 

@@ -80,7 +80,7 @@ def test_history_length_is_configurable():
     assert obs["history"].shape == (1, 12 * DIM)
     obs = step(env)
     torch.testing.assert_close(frames(obs, 12)[:, -1], obs["policy"], rtol=0, atol=0)
-    assert "history" not in make_env(n=1, history_length=0).get_observations().keys()
+    assert "history" not in make_env(n=1, history_length=0).get_observations()
 
 
 def test_negative_history_length_fails():

@@ -28,7 +28,7 @@ def env():
 
 
 def labelled(env, i):
-    return {name for name, hit in zip(env.link_names, env.collision_labels[i].tolist()) if hit}
+    return {name for name, hit in zip(env.link_names, env.collision_labels[i].tolist(), strict=True) if hit}
 
 
 def test_pose_joints_and_rest(env):

@@ -126,7 +126,7 @@ def test_return_scaler_divides_by_the_std_of_discounted_returns():
     rewards = torch.tensor([[1.0, 2.0], [3.0, -1.0], [0.5, 4.0]])
     dones = torch.tensor([[False, False], [True, False], [False, False]])
     seen, g = [], torch.zeros(2)
-    for r, d in zip(rewards, dones):
+    for r, d in zip(rewards, dones, strict=True):
         g = g * gamma + r
         seen.append(g.clone())
         out = scaler(r, d)

@@ -154,7 +154,7 @@ def test_registering_an_existing_name_still_raises(rt):
     for fn in (torques, goal_velocity):
         with pytest.raises(ValueError, match="registered twice"):
             reward(fn)
-    assert REWARDS == snapshot
+    assert snapshot == REWARDS
 
 
 # ============================================================================ task terms

@@ -45,7 +45,7 @@ def place(m: mujoco.MjModel, slot_geoms: list[int], boxes) -> None:
     """Move slot boxes at run time. C MuJoCo's midphase keeps the bounding tree compiled around the parked boxes, so
     it is turned off here (MuJoCo-Warp reads the per-geom bounds the env writes)."""
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
-    for g, (center, half) in zip(slot_geoms, boxes):
+    for g, (center, half) in zip(slot_geoms, boxes, strict=True):
         m.geom_pos[g], m.geom_size[g] = center, half
         m.geom_rbound[g] = float(np.linalg.norm(half))
         m.geom_aabb[g] = [0.0, 0.0, 0.0, *half]

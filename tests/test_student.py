@@ -65,7 +65,9 @@ def test_teacher_hand_over_freezes_the_estimators(teacher_path):
     runner = make_student(teacher_path)
     student, teacher = runner.alg.get_policy(), runner.alg.teacher
     for name in ("collision_estimator", "velocity_estimator", "privileged_estimator", "obs_normalizer"):
-        for (k, a), b in zip(getattr(student, name).state_dict().items(), getattr(teacher, name).state_dict().values()):
+        for (k, a), b in zip(
+            getattr(student, name).state_dict().items(), getattr(teacher, name).state_dict().values(), strict=True
+        ):
             torch.testing.assert_close(a, b, msg=f"{name}.{k}")
         assert not any(p.requires_grad for p in getattr(student, name).parameters())
     before = copy.deepcopy(student.collision_estimator.state_dict())
