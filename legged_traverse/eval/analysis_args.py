@@ -23,8 +23,10 @@ FIGURES_DIR = os.path.join(legged_traverse.ROOT_DIR, "docs", "figures")
 
 
 def analysis_parser(description: str) -> argparse.ArgumentParser:
-    """``base_parser`` with the analysis options: ``--policies``, ``--episode_s``, ``--speed``, ``--ranges``,
-    ``--out_dir``."""
+    """Build ``base_parser`` extended with the analysis options.
+
+    The options: ``--policies``, ``--episode_s``, ``--speed``, ``--ranges`` and ``--out_dir``.
+    """
     p = base_parser(description)
     p.add_argument(
         "--policies",
@@ -60,8 +62,10 @@ def output_path(args: argparse.Namespace, filename: str) -> str:
 
 
 def protocol_lines(args: argparse.Namespace, policies: str = "per policy") -> list[str]:
-    """Markdown lines stating the run's protocol, and that the paper's 4096-robot GPU run is owed if this is not it;
-    ``policies`` says whose robots they are (e.g. "of the student")."""
+    """Markdown lines stating the run's protocol, and that the paper's 4096-robot GPU run is owed if this is not it.
+
+    ``policies`` says whose robots they are (e.g. "of the student").
+    """
     device = "CPU" if args.device == "cpu" else f"GPU ({args.device}: {torch.cuda.get_device_name(args.device)})"
     lines = [
         f"- {args.num_envs} robots {policies} on the {device}, seed {args.seed}, one {args.episode_s:g} s episode each "

@@ -1,5 +1,7 @@
-"""Collision-estimator accuracy over evaluation rollouts: per policy, obstacle type and link, precision, recall and
-F1 of ĉ_t (thresholded at 0.5) against the labels c_t, booked over every step still in its env's first episode.
+"""Collision-estimator accuracy over evaluation rollouts.
+
+Per policy, obstacle type and link: precision, recall and F1 of ĉ_t (thresholded at 0.5) against the labels c_t,
+booked over every step still in its env's first episode.
 
 :func:`estimator_counts` rolls a policy out and books the counts; :func:`accuracy_rows` scores them
 (:mod:`~legged_traverse.eval.estimator_metrics`); ``write_csv``, ``markdown`` and ``plot`` write them out.
@@ -21,8 +23,13 @@ LABELS_GROUP = "collision_labels"
 
 
 def estimator_counts(env, model, steps: int, threshold: float = 0.5) -> dict:
-    """Roll ``model`` out for ``steps`` steps; per obstacle type of ``env.course``, the summed confusion counts of
-    ĉ_t > ``threshold`` against c_t (the observation's ``collision_labels``) and the number of samples (env steps).
+    """Roll ``model`` out for ``steps`` steps and book the collision estimate's confusion counts.
+
+    Per obstacle type of ``env.course``: the summed confusion counts of ĉ_t > ``threshold`` against c_t (the
+    observation's ``collision_labels``) and the number of samples (env steps).
+
+    Returns:
+        ``{"counts": {type: counts}, "samples": {type: int}}``.
 
     Raises:
         ValueError: a threshold outside (0, 1), or observations without collision labels.
@@ -35,7 +42,7 @@ def estimator_counts(env, model, steps: int, threshold: float = 0.5) -> dict:
     samples = dict.fromkeys(names, 0)
 
     def on_step(obs, alive):
-        if LABELS_GROUP not in obs.keys():
+        if LABELS_GROUP not in obs:
             raise ValueError(f"the observations have no {LABELS_GROUP!r} group to score the estimator against")
         predicted = torch.sigmoid(collision_logits(model, obs)) > threshold
         labels = obs[LABELS_GROUP] > 0.5
@@ -127,7 +134,7 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
     width = 0.8 / max(1, len(policies))
     fig, axes = plt.subplots(len(obstacles), 1, figsize=(max(8, 0.55 * len(links)), 2.2 * len(obstacles)))
     axes = list(axes) if len(obstacles) > 1 else [axes]
-    for ax, obstacle in zip(axes, obstacles):
+    for ax, obstacle in zip(axes, obstacles, strict=True):
         for k, policy in enumerate(policies):
             xs = [i + (k - (len(policies) - 1) / 2) * width for i in range(len(links))]
             here = [cell[policy, obstacle, link] for link in links]

@@ -38,8 +38,12 @@ def add_counts(total: dict[str, torch.Tensor] | None, counts: dict[str, torch.Te
 
 
 def scores(counts: dict[str, torch.Tensor]) -> dict[str, list[float]]:
-    """Per link ``precision`` tp/(tp+fp), ``recall`` tp/(tp+fn) and ``f1`` 2tp/(2tp+fp+fn); 0.0 where the
-    denominator is zero."""
+    """Score confusion counts per link.
+
+    Returns:
+        ``precision`` tp/(tp+fp), ``recall`` tp/(tp+fn) and ``f1`` 2tp/(2tp+fp+fn), one float per link; 0.0 where
+        the denominator is zero.
+    """
     tp, fp, fn = (counts[k].double() for k in ("tp", "fp", "fn"))
     return {
         "precision": _ratio(tp, tp + fp),

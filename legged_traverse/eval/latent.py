@@ -1,5 +1,6 @@
-"""What the models compute inside, step by step over an evaluation rollout: the collision estimate ĉ_t, the
-teacher's collision-domain latent p_t and the student's imagined latent p̂_t.
+"""What the models compute inside, step by step over an evaluation rollout.
+
+That is the collision estimate ĉ_t, the teacher's collision-domain latent p_t and the student's imagined latent p̂_t.
 
 The models of ``rsl_ext/models`` are read through their submodules, unchanged: ĉ_t is the ``collision_estimator``
 on the normalised history (as both ``TeacherModel`` and ``StudentModel`` compute it), p_t the teacher's
@@ -21,8 +22,10 @@ from legged_traverse.eval.rollout import policy_steps
 
 
 class StepTap:
-    """An inference policy that hands each observation it acts on to ``on_obs`` after acting; its memory resets
-    as the wrapped policy's does."""
+    """An inference policy that hands each observation it acts on to ``on_obs`` after acting.
+
+    Its memory resets as the wrapped policy's does.
+    """
 
     def __init__(self, policy, on_obs: Callable) -> None:
         self.policy = policy
@@ -30,9 +33,11 @@ class StepTap:
         self.is_recurrent = bool(getattr(policy, "is_recurrent", False))
 
     def reset(self, dones: torch.Tensor | None = None) -> None:
+        """Reset the wrapped policy's memory (of the ``dones`` envs, all when None)."""
         self.policy.reset(dones)
 
     def __call__(self, obs):
+        """Act with the wrapped policy, then hand ``obs`` to ``on_obs``; returns the actions."""
         actions = self.policy(obs)
         self.on_obs(obs)
         return actions
@@ -40,8 +45,13 @@ class StepTap:
 
 @torch.inference_mode()
 def first_episode_taps(env, policy, steps: int, on_step: Callable) -> FirstEpisodes:
-    """Roll out ``steps`` steps; ``on_step(obs, alive)`` for every observation acted on, ``alive`` marking the envs
-    whose state is still their first episode's. Returns the episodes' outcome."""
+    """Roll out ``steps`` steps, calling ``on_step(obs, alive)`` for every observation acted on.
+
+    ``alive`` marks the envs whose state is still their first episode's.
+
+    Returns:
+        The first episodes' outcome.
+    """
     episodes = FirstEpisodes(env)
     state = {"alive": episodes.alive.clone()}
     tap = StepTap(policy, lambda obs: on_step(obs, state["alive"]))
@@ -51,9 +61,14 @@ def first_episode_taps(env, policy, steps: int, on_step: Callable) -> FirstEpiso
 
 
 def load_models(args, env_cfg, train_cfg):
-    """Make the env and load ``args``' checkpoint; returns (env, actor model, teacher model or None, checkpoint path,
-    episode steps). The teacher is a distillation runner's (a student's checkpoint holds it); a teacher's own run
-    has none. rsl-rl's loading prints go to stderr."""
+    """Make the env and load ``args``' checkpoint.
+
+    The teacher is a distillation runner's (a student's checkpoint holds it); a teacher's own run has none. rsl-rl's
+    loading prints go to stderr.
+
+    Returns:
+        (env, actor model, teacher model or None, checkpoint path, episode steps).
+    """
     with contextlib.redirect_stdout(sys.stderr):
         env, runner, path, device = load_env_and_runner(args, env_cfg, train_cfg)
         actor = runner.get_inference_policy(device=device)
@@ -82,15 +97,22 @@ def domain_latent(teacher, obs) -> torch.Tensor:
 
 
 def imagined_latent(student) -> torch.Tensor:
-    """The student's p̂_t of the observation it acted on last (its hybrid imagination model's output)."""
+    """The student's p̂_t of the observation it acted on last (its hybrid imagination model's output).
+
+    Raises:
+        ValueError: a model without an imagined latent.
+    """
     if "domain_estimate" not in getattr(student, "aux", {}):
         raise ValueError(f"{type(student).__name__} has no imagined latent: is it a StudentModel?")
     return student.aux["domain_estimate"]
 
 
 def history_length(train_cfg: dict) -> int:
-    """Steps of history the collision estimator reads, from a run's train config (actor or student, else its teacher;
-    TeacherModel's default 10 when the config names none)."""
+    """Steps of history the collision estimator reads, from a run's train config.
+
+    The actor's or student's ``collision_steps``, else its teacher's; TeacherModel's default 10 when the config names
+    none.
+    """
     for part in ("actor", "student", "teacher"):
         steps = (train_cfg.get(part) or {}).get("collision_steps")
         if steps is not None:

@@ -79,8 +79,11 @@ def logs_root(args) -> str:
 
 
 def load_env_and_runner(args, env_cfg, train_cfg):
-    """Seed, make the env (with the joint law the checkpoint was trained with) and a runner, and load the checkpoint;
-    returns (env, runner, checkpoint path, device)."""
+    """Seed, make the env (with the joint law the checkpoint was trained with) and a runner, and load the checkpoint.
+
+    Returns:
+        (env, runner, checkpoint path, device).
+    """
     device = default_device(args.device)
     seed_everything(train_cfg.seed)
     path = checkpoint_path(args, train_cfg)
@@ -93,9 +96,13 @@ def load_env_and_runner(args, env_cfg, train_cfg):
 
 
 def load_env_and_policy(args, env_cfg, train_cfg):
-    """Make the env and load ``--load_run``'s checkpoint; returns (env, policy, checkpoint path, episode steps).
+    """Make the env and load ``--load_run``'s checkpoint.
 
-    Whatever rsl-rl prints while loading goes to stderr, so stdout keeps only the caller's JSON."""
+    Whatever rsl-rl prints while loading goes to stderr, so stdout keeps only the caller's JSON.
+
+    Returns:
+        (env, policy, checkpoint path, episode steps).
+    """
     with contextlib.redirect_stdout(sys.stderr):
         env, runner, path, device = load_env_and_runner(args, env_cfg, train_cfg)
         policy = runner.get_inference_policy(device=device)

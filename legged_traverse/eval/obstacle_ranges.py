@@ -1,6 +1,8 @@
-"""One evaluation at the obstacles, as ``evaluate`` prints it: every env one episode at a level drawn uniformly over
-the train or test ranges of Table I; per obstacle type, the success rate and mean displacement
-(:func:`~legged_traverse.eval.success.success_rates`)."""
+"""One evaluation at the obstacles, as ``evaluate`` prints it.
+
+Every env runs one episode at a level drawn uniformly over the train or test ranges of Table I; per obstacle type,
+the success rate and mean displacement (:func:`~legged_traverse.eval.success.success_rates`).
+"""
 
 from __future__ import annotations
 
@@ -31,8 +33,12 @@ def ranges_cfgs(args):
 
 
 def evaluate_success(args) -> dict:
-    """Load ``args``' policy and roll out one episode per env at ``args.ranges``; returns ``evaluate``'s result:
-    ``checkpoint``, ``ranges``, ``speed``, ``num_envs`` and ``per_type`` (success rate, displacement, falls)."""
+    """Load ``args``' policy and roll out one episode per env at ``args.ranges``.
+
+    Returns:
+        ``evaluate``'s result: ``checkpoint``, ``ranges``, ``speed``, ``num_envs`` and ``per_type`` (success rate,
+        displacement, falls).
+    """
     return evaluate_success_on_env(args)[0]
 
 

@@ -20,8 +20,14 @@ SHIPPED_TRAVERSE = ("go2_traverse_teacher", "go2_traverse_student")  # the defau
 
 @dataclass(frozen=True)
 class PolicySpec:
-    """One policy to evaluate: a short ``name`` for tables, its ``run_dir`` and its ``task``; ``train_cfg`` is the
-    run's recorded train config (a dict, empty if the run has none)."""
+    """One policy to evaluate.
+
+    Attributes:
+        name: a short name for tables.
+        run_dir: the run folder (an absolute path).
+        task: the task it was trained on.
+        train_cfg: the run's recorded train config (empty if the run has none).
+    """
 
     name: str
     run_dir: str

@@ -1,5 +1,6 @@
-"""Table II of the paper: success rate and mean displacement per obstacle type, one row per policy, as markdown
-(the paper's numbers beside), CSV and a grouped bar chart.
+"""Table II of the paper: success rate and mean displacement per obstacle type, one row per policy.
+
+Written as markdown (the paper's numbers beside), CSV and a grouped bar chart.
 
 A result is one policy's ``evaluate_success`` output (:mod:`legged_traverse.eval.obstacle_ranges`) with its ``name``
 and ``task``; :func:`table_rows` flattens a list of them into one row per (policy, obstacle type).
@@ -75,8 +76,11 @@ def write_csv(rows: list[dict], path: str) -> None:
 
 
 def markdown(rows: list[dict], header: list[str]) -> str:
-    """Table II as markdown: ``header`` lines (run settings), then per metric one line per policy with each type's
-    value and, in brackets, the paper's number for the row the policy's task reproduces."""
+    """Table II as markdown.
+
+    First the ``header`` lines (run settings), then per metric one line per policy with each type's value and, in
+    brackets, the paper's number for the row the policy's task reproduces.
+    """
     policies = list(dict.fromkeys(r["policy"] for r in rows))
     obstacles = list(dict.fromkeys(r["obstacle"] for r in rows))
     cell = {(r["policy"], r["obstacle"]): r for r in rows}
@@ -103,8 +107,11 @@ def _cell(row: dict | None, metric: str) -> str:
 
 
 def plot(rows: list[dict], path: str, title: str = "") -> None:
-    """A grouped bar chart: per metric one panel, per obstacle type a group, one bar per policy, the paper's number
-    of the policy's row as a black tick on its bar."""
+    """Save a grouped bar chart of ``rows`` to ``path``.
+
+    Per metric one panel, per obstacle type a group, one bar per policy, the paper's number of the policy's row as a
+    black tick on its bar.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -115,12 +122,12 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
     cell = {(r["policy"], r["obstacle"]): r for r in rows}
     width = 0.8 / max(1, len(policies))
     fig, axes = plt.subplots(1, len(METRICS), figsize=(5.5 * len(METRICS), 4), squeeze=False)
-    for ax, metric in zip(axes[0], METRICS):
+    for ax, metric in zip(axes[0], METRICS, strict=True):
         for k, policy in enumerate(policies):
             xs = [i + (k - (len(policies) - 1) / 2) * width for i in range(len(obstacles))]
             here = [cell.get((policy, o)) for o in obstacles]
             ax.bar(xs, [r[metric] if r else 0.0 for r in here], width, label=policy)
-            for x, r in zip(xs, here):
+            for x, r in zip(xs, here, strict=True):
                 paper = paper_value(r["paper_row"], metric, r["obstacle"]) if r else None
                 if paper is not None:
                     ax.hlines(paper, x - width / 2, x + width / 2, colors="black", linewidth=2)

@@ -1,5 +1,6 @@
-"""Fig. 6 of the paper: t-SNE of the student's imagined latent p̂_t and of the teacher's p_t, coloured by obstacle
-type.
+"""Fig. 6 of the paper: t-SNE of the student's imagined latent p̂_t and of the teacher's p_t.
+
+The points are coloured by obstacle type.
 
 :func:`collect_latents` rolls the student out and books, at the same states, both latents: p̂_t from the student
 (its hybrid imagination model) and p_t from the teacher it was distilled from (its collision-domain encoder of the
@@ -18,8 +19,12 @@ from legged_traverse.eval.latent import domain_latent, first_episode_taps, imagi
 
 
 def collect_latents(env, student, teacher, steps: int, near_only: bool = True) -> dict:
-    """Roll ``student`` out; returns ``imagined`` (p̂_t) and ``teacher`` (p_t), (samples, latent) arrays, and each
-    sample's ``obstacle`` type index, over the steps still in their env's first episode."""
+    """Roll ``student`` out and book both latents at the states it visits in each env's first episode.
+
+    Returns:
+        ``imagined`` (p̂_t) and ``teacher`` (p_t), (samples, latent) arrays, and each sample's ``obstacle`` type
+        index.
+    """
     imagined, encoded, types = [], [], []
     domain_group = teacher.obs_groups[3]
 
@@ -71,7 +76,7 @@ def plot(panels: list[tuple[str, np.ndarray]], obstacle: np.ndarray, names: list
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 5), squeeze=False)
-    for ax, (panel_title, xy) in zip(axes[0], panels):
+    for ax, (panel_title, xy) in zip(axes[0], panels, strict=True):
         for k, name in enumerate(names):
             mine = obstacle == k
             if mine.any():
