@@ -38,6 +38,18 @@ def _sync(device: str) -> None:
 
 
 def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int) -> dict:
+    """Time ``task`` with ``num_envs`` envs on ``device``: physics alone, the bare robot, ``env.step`` and PPO.
+
+    Args:
+        task: a registered task name.
+        num_envs: how many envs (worlds) to simulate.
+        device: the torch device, e.g. ``"cuda:0"`` or ``"cpu"``.
+        steps: env steps per timed phase.
+        iterations: timed PPO iterations (after one untimed warm-up iteration).
+
+    Returns:
+        The JSON line's fields (see the module docstring).
+    """
     env_cfg, train_cfg = task_registry.make_cfgs(task)
     env_cfg.env.num_envs = num_envs
     seed_everything(0)
@@ -105,8 +117,10 @@ def _physics_steps_per_s(sim: WarpSim, steps: int, device: str) -> float:
 
 
 def _bare_sim(env, device: str) -> WarpSim:
-    """The task's robot (its PD gains included) standing on the floor and nothing else: no contact sensors, no
-    obstacle slots, no per-world fields."""
+    """The task's robot (its PD gains included) standing on the floor and nothing else.
+
+    No contact sensors, no obstacle slots, no per-world fields.
+    """
     c = env.cfg
     scene = build_scene(c.asset.file, [], c.sim.dt, int(c.sim.solver_iterations), int(c.sim.ls_iterations))
     env._configure_model(scene.model)
@@ -141,6 +155,7 @@ def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
+    """Benchmark ``--task`` at each count of ``--num_envs``; prints one JSON line per count."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_flat")
     p.add_argument("--num_envs", default="4096", help="one count or a comma-separated list, e.g. 4096,16384")

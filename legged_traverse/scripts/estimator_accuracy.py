@@ -24,6 +24,7 @@ DEFAULT_POLICIES = ["go2_traverse_teacher"]
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> list[dict]:
+    """Score each policy's collision estimator and write the markdown, CSV and figure; returns the CSV rows."""
     p = analysis_parser("Per-link precision, recall and F1 of the collision estimate, per obstacle type.")
     p.set_defaults(policies=DEFAULT_POLICIES)
     args = finish_args(p.parse_args(argv))

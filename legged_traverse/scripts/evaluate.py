@@ -27,6 +27,7 @@ from legged_traverse.utils.cli import base_parser, one_line_errors
 
 
 def evaluate(args) -> dict:
+    """Success rate per obstacle type at ``args.ranges``; prints one JSON line and returns the result."""
     result = evaluate_success(args)
     print(json.dumps(result))
     return result
@@ -51,6 +52,11 @@ def sweep(args) -> dict:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> dict:
+    """Parse ``argv`` and run the evaluation (or, with ``--speed_sweep``, the sweep); returns its result.
+
+    Raises:
+        ValueError: ``--speeds`` without ``--speed_sweep``.
+    """
     p = base_parser("Success rate per obstacle type, or with --speed_sweep commanded vs achieved speed.")
     p.add_argument("--ranges", choices=("train", "test"), default="train")
     p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")

@@ -23,6 +23,7 @@ from legged_traverse.utils.cli import one_line_errors
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> list[dict]:
+    """Evaluate every policy on one course and write Table II; returns each policy's result."""
     args = finish_args(
         analysis_parser("Table II: success rate and displacement per policy and obstacle type.").parse_args(argv)
     )

@@ -19,6 +19,11 @@ from legged_traverse.utils.cli import one_line_errors
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> str:
+    """Embed the student's and its teacher's latents and save the two-panel figure; returns (and prints) its path.
+
+    Raises:
+        ValueError: ``--policies`` given, ``--max_points`` below 5, or a policy that is no student.
+    """
     p = analysis_parser("t-SNE of the student's imagined latent and the teacher's collision-domain latent.")
     p.add_argument("--policy", default="go2_traverse_student", help="a student's run folder or shipped name")
     p.add_argument("--max_points", type=int, default=3000, help="at most this many states are embedded")
