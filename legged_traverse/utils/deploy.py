@@ -1,6 +1,9 @@
-"""Deployment metadata written next to an exported policy: everything a controller outside this framework needs
-(joint order, default pose, PD gains, action scale, control rate, observation layout and scales, recurrent state),
-plus the obstacle geometry of the test ranges for the sim-to-sim check."""
+"""Deployment metadata written next to an exported policy.
+
+Everything a controller outside this framework needs (joint order, default pose, PD gains, action scale, control
+rate, observation layout and scales, recurrent state), plus the obstacle geometry of the test ranges for the
+sim-to-sim check.
+"""
 
 from __future__ import annotations
 
@@ -25,8 +28,10 @@ TERM_MEANINGS = {
 
 
 def onnx_module(policy) -> torch.nn.Module:
-    """``policy.as_onnx()``, the module rsl-rl exports to ONNX, on every rsl-rl-lib 5.5 release: 5.5.1's
-    ``MLPModel.as_onnx`` requires a ``verbose`` argument, 5.5.2's takes none."""
+    """``policy.as_onnx()``, the module rsl-rl exports to ONNX, on every rsl-rl-lib 5.5 release.
+
+    5.5.1's ``MLPModel.as_onnx`` requires a ``verbose`` argument, 5.5.2's takes none.
+    """
     if "verbose" in inspect.signature(policy.as_onnx).parameters:
         return policy.as_onnx(verbose=False)
     return policy.as_onnx()
@@ -95,6 +100,7 @@ def pd_law(env) -> dict:
 
 
 def solver_settings(env) -> dict:
+    """The MuJoCo solver options of ``env``'s model: timestep, solver and line-search iterations, cone, integrator."""
     o = env.scene.model.opt
     return {
         "timestep": float(o.timestep),
@@ -128,12 +134,12 @@ def obstacle_geometry(env) -> dict:
     out = {}
     for obstacle in env.course.obstacles:
         levels = {}
-        for label, value in zip(("easy", "hard"), obstacle.test_range):
+        for label, value in zip(("easy", "hard"), obstacle.test_range, strict=True):
             side = torch.ones(1)
             centers, halves = obstacle.boxes(torch.tensor([float(value)]), side, start)
             levels[label] = {
                 "value": float(value),
-                "boxes": [[c.tolist(), h.tolist()] for c, h in zip(centers[0], halves[0])],
+                "boxes": [[c.tolist(), h.tolist()] for c, h in zip(centers[0], halves[0], strict=True)],
             }
         out[obstacle.name] = {"goal_x": obstacle.goal_x(start), "measures": obstacle.measures, "levels": levels}
     return out
