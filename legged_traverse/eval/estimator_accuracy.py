@@ -9,11 +9,9 @@ booked over every step still in its env's first episode.
 
 from __future__ import annotations
 
-import csv
-import os
-
 import torch
 
+from legged_traverse.eval import report_files
 from legged_traverse.eval.estimator_metrics import add_counts, confusion_counts, scores
 from legged_traverse.eval.latent import collision_logits, first_episode_taps
 
@@ -85,10 +83,7 @@ def accuracy_rows(policy: str, history_length: int, booked: dict, link_names: li
 
 def write_csv(rows: list[dict], path: str) -> None:
     """``rows`` (from :func:`accuracy_rows`) as CSV with a header line."""
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=CSV_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
+    report_files.write_csv(rows, CSV_FIELDS, path)
 
 
 def markdown(rows: list[dict], header: list[str]) -> str:
@@ -144,9 +139,4 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
         ax.set_ylabel(f"F1, {obstacle}")
         ax.set_xticks(range(len(links)), links if ax is axes[-1] else [""] * len(links), rotation=60, fontsize=7)
     axes[0].legend(fontsize=7, loc="upper center")
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    report_files.save_figure(fig, path, title)

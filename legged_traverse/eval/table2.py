@@ -8,8 +8,7 @@ and ``task``; :func:`table_rows` flattens a list of them into one row per (polic
 
 from __future__ import annotations
 
-import csv
-import os
+from legged_traverse.eval import report_files
 
 OBSTACLE_TYPES = ("highland", "barrier", "tunnel", "crack")
 METRICS = ("success_rate", "mean_displacement")
@@ -69,10 +68,7 @@ def table_rows(results: list[dict]) -> list[dict]:
 
 def write_csv(rows: list[dict], path: str) -> None:
     """``rows`` (from :func:`table_rows`) as CSV with a header line."""
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=CSV_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
+    report_files.write_csv(rows, CSV_FIELDS, path)
 
 
 def markdown(rows: list[dict], header: list[str]) -> str:
@@ -135,9 +131,4 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
         ax.set_ylim(0.0, 1.05)
         ax.set_title(METRIC_TITLES[metric] + " (black: the paper's Table II)")
     axes[0][0].legend(loc="lower left", fontsize=8)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    report_files.save_figure(fig, path, title)

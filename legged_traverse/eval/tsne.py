@@ -10,11 +10,10 @@ off: far from its obstacle every env's domain is empty and every latent the same
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import torch
 
+from legged_traverse.eval import report_files
 from legged_traverse.eval.latent import domain_latent, first_episode_taps, imagined_latent
 
 
@@ -85,9 +84,4 @@ def plot(panels: list[tuple[str, np.ndarray]], obstacle: np.ndarray, names: list
         ax.set_xticks([])
         ax.set_yticks([])
     axes[0][0].legend(markerscale=3)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    report_files.save_figure(fig, path, title)
