@@ -85,6 +85,7 @@ class PenetrableWalls:
         # off: nothing drawn, nothing parked, so the env is bit-identical to one without the stage
         self.active = bool(self.listed_names) and bool(cfg_obstacles.curriculum)
         self.penetrable = torch.zeros_like(self.listed_env)
+        self._no_depth = torch.zeros(self.listed_env.shape[0], device=dev)  # what depth() gives while off
         self._type_masks = {name: (type_idx == names.index(name)).float() for name in self.listed_names}
         self._parked_center = torch.tensor(PARKED_CENTER, device=dev)
         self._parked_half = torch.tensor(PARKED_HALF, device=dev)
@@ -124,7 +125,7 @@ class PenetrableWalls:
             Shape: (n,).
         """
         if not self.active:
-            return torch.zeros(body_pos.shape[0], device=body_pos.device)
+            return self._no_depth
         links = body_pos[:, self.link_body_ids]
         return sphere_penetration(links, self.radius, centers, halves) * self.penetrable.float()
 
