@@ -1,33 +1,18 @@
 """Per-link precision, recall and F1 of the collision estimate ĉ_t against the labels c_t.
 
-Pure functions on boolean tensors: :func:`confusion_counts` books one batch of (prediction, label) pairs per link,
-:func:`scores` turns summed counts into the three scores. A score whose denominator is zero (no predicted positive
-for precision, no labelled positive for recall, both zero for F1) is 0.0, as scikit-learn's ``zero_division=0``.
+Pure functions on boolean tensors: :func:`confusion_counts` (rsl_ext's, which PPOAux's training metrics use too)
+books one batch of (prediction, label) pairs per link, :func:`scores` turns summed counts into the three scores. A
+score whose denominator is zero (no predicted positive for precision, no labelled positive for recall, both zero for
+F1) is 0.0, as scikit-learn's ``zero_division=0``.
 """
 
 from __future__ import annotations
 
 import torch
 
+from rsl_ext.algorithms.collision_counts import confusion_counts
 
-def confusion_counts(predicted: torch.Tensor, labels: torch.Tensor) -> dict[str, torch.Tensor]:
-    """True positives, false positives and false negatives per link of (samples, links) boolean tensors.
-
-    Returns:
-        ``tp``, ``fp``, ``fn`` and ``positives`` (labelled positives, tp + fn), each a (links,) int64 tensor.
-
-    Raises:
-        ValueError: shapes that differ or are not (samples, links).
-    """
-    if predicted.shape != labels.shape or predicted.dim() != 2:
-        raise ValueError(
-            f"predictions {tuple(predicted.shape)} and labels {tuple(labels.shape)}: expected two (samples, links)"
-        )
-    p, y = predicted.bool(), labels.bool()
-    tp = (p & y).sum(dim=0)
-    fp = (p & ~y).sum(dim=0)
-    fn = (~p & y).sum(dim=0)
-    return {"tp": tp, "fp": fp, "fn": fn, "positives": tp + fn}
+__all__ = ["add_counts", "confusion_counts", "scores"]
 
 
 def add_counts(total: dict[str, torch.Tensor] | None, counts: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:

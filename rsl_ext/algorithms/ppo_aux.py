@@ -22,6 +22,7 @@ import torch
 import torch.nn.functional as F
 from rsl_rl.algorithms import PPO
 
+from rsl_ext.algorithms.collision_counts import confusion_counts
 from rsl_ext.algorithms.reward_normalization import ReturnScaler
 from rsl_ext.algorithms.schedules import schedule_value, validate_schedule
 
@@ -133,10 +134,8 @@ class PPOAux(PPO):
                 "n": torch.tensor(float(v_true.shape[0])),
             }
             if self.has_collision_estimator:
-                pred, truth = out["collision_logits"] > 0.0, labels > 0.5
-                stats["tp"] = (pred & truth).sum(0).float()
-                stats["fp"] = (pred & ~truth).sum(0).float()
-                stats["fn"] = (~pred & truth).sum(0).float()
+                counts = confusion_counts(out["collision_logits"] > 0.0, labels > 0.5)
+                stats.update({k: counts[k].float() for k in ("tp", "fp", "fn")})
         return total, losses, stats
 
     def _aux_update(self) -> dict[str, float]:
