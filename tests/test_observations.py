@@ -191,3 +191,27 @@ def test_group_does_not_mutate_state():
     policy_group(s.cfg, noisy=True).compute(s)
     for k, v in before.items():
         assert torch.equal(getattr(s, k), v), k
+
+
+def test_a_term_with_parameters_gets_them_from_observations_params():
+    from legged_traverse.envs.observations import OBS_TERMS, observation
+
+    observation("test_only_shifted_gravity", lambda s, shift: s.projected_gravity + shift)
+    try:
+        s = make_state()
+        s.cfg.observations.params.test_only_shifted_gravity = {"shift": 2.0}
+        group = ObservationGroup("g", ["test_only_shifted_gravity"], s.cfg, noisy=False)
+        torch.testing.assert_close(group.compute(s), s.projected_gravity + 2.0)
+        s.cfg.observations.params.test_only_shifted_gravity = {}
+        with pytest.raises(KeyError, match=r"observations\.params\.test_only_shifted_gravity: missing parameter"):
+            ObservationGroup("g", ["test_only_shifted_gravity"], s.cfg, noisy=False)
+    finally:
+        OBS_TERMS._terms.pop("test_only_shifted_gravity")
+
+
+def test_commands_are_scaled_per_column_by_the_obs_scales():
+    s = make_state()
+    s.cfg.normalization.obs_scales.lin_vel = 3.0
+    s.cfg.normalization.obs_scales.ang_vel = 0.5
+    out = ObservationGroup("g", ["commands"], s.cfg, noisy=True).compute(s)
+    torch.testing.assert_close(out, s.commands[:, :3] * torch.tensor([3.0, 3.0, 0.5]))

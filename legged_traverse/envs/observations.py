@@ -3,8 +3,10 @@
 An observation group (``policy``, ``privileged``, …) is a list of named terms in the config. Each term is a pure
 function of the env state with its own scale (from ``normalization.obs_scales``) and noise (from
 ``noise.noise_scales``), so a group's layout, scaling and noise all follow from its list of names — there are no
-hard-coded index ranges. Tasks register their own terms with :func:`observation` (e.g. the traverse task's
-collision labels in ``legged_traverse/tasks/traverse/observations.py``).
+hard-coded index ranges. A term that takes parameters, ``fn(s, **params)``, gets them from
+``observations.params.<term>`` (bound once, as a reward's are). Tasks register their own terms with
+:func:`observation` (e.g. the traverse task's collision labels in
+``legged_traverse/tasks/traverse/observations.py``).
 """
 
 from __future__ import annotations
@@ -14,7 +16,8 @@ from typing import Callable
 
 import torch
 
-from legged_traverse.envs.terms import TermRegistry
+from legged_traverse.envs.terms import TermRegistry, bind_params
+from legged_traverse.utils.config import class_to_dict
 
 
 @dataclass(frozen=True)
@@ -22,26 +25,20 @@ class ObsTerm:
     """One observation term.
 
     Attributes:
-        fn: ``fn(s) -> Tensor`` of shape (num_envs, dim), unscaled.
-        scale_key: Name in ``normalization.obs_scales`` (``None``: scale 1).
+        fn: ``fn(s, **params) -> Tensor`` of shape (num_envs, dim), unscaled.
+        scale_key: Name in ``normalization.obs_scales``, or one name per column (``None``: scale 1).
         noise_key: Name in ``noise.noise_scales`` (``None``: noise-free).
     """
 
-    fn: Callable[[object], torch.Tensor]
-    scale_key: str | None = None
+    fn: Callable[..., torch.Tensor]
+    scale_key: str | tuple[str, ...] | None = None
     noise_key: str | None = None
-
-
-def _commands(s) -> torch.Tensor:
-    sc = s.cfg.normalization.obs_scales
-    scale = torch.tensor([sc.lin_vel, sc.lin_vel, sc.ang_vel], device=s.commands.device)
-    return s.commands[:, :3] * scale
 
 
 OBS_TERMS: TermRegistry[ObsTerm] = TermRegistry("observation")
 
 
-def observation(name: str, fn: Callable[[object], torch.Tensor], scale_key=None, noise_key=None) -> ObsTerm:
+def observation(name: str, fn: Callable[..., torch.Tensor], scale_key=None, noise_key=None) -> ObsTerm:
     """Register the observation term ``name`` (see :class:`ObsTerm`); a task module calls this for its own terms.
 
     Raises:
@@ -53,7 +50,7 @@ def observation(name: str, fn: Callable[[object], torch.Tensor], scale_key=None,
 # proprioception
 observation("base_ang_vel", lambda s: s.base_ang_vel, "ang_vel", "ang_vel")
 observation("projected_gravity", lambda s: s.projected_gravity, None, "gravity")
-observation("commands", _commands)
+observation("commands", lambda s: s.commands[:, :3], ("lin_vel", "lin_vel", "ang_vel"))  # vx, vy, yaw rate
 observation("dof_pos", lambda s: s.dof_pos - s.default_dof_pos, "dof_pos", "dof_pos")
 observation("dof_vel", lambda s: s.dof_vel, "dof_vel", "dof_vel")
 observation("actions", lambda s: s.actions)
@@ -71,8 +68,11 @@ class ObservationGroup:
 
     Args:
         terms: Term names (keys of :data:`OBS_TERMS`).
-        cfg: The env config (reads ``normalization`` and ``noise``).
+        cfg: The env config (reads ``normalization``, ``noise`` and ``observations.params``).
         noisy: Whether this group gets sensor noise (the policy group; never labels).
+
+    Raises:
+        KeyError: an unknown term, or a term's parameters missing or unknown.
     """
 
     def __init__(self, name: str, terms: list[str], cfg, noisy: bool) -> None:
@@ -83,9 +83,9 @@ class ObservationGroup:
         self.clip = float(cfg.normalization.clip_observations)
         scales = cfg.normalization.obs_scales
         noise = cfg.noise.noise_scales
-        self._scale = {
-            t: float(getattr(scales, OBS_TERMS[t].scale_key, 1.0)) if OBS_TERMS[t].scale_key else 1.0 for t in terms
-        }
+        params = class_to_dict(getattr(cfg.observations, "params", {})) or {}
+        self._fn = {t: bind_params(OBS_TERMS[t].fn, params.get(t), f"observations.params.{t}") for t in terms}
+        self._scale = {t: term_scale(scales, OBS_TERMS[t].scale_key) for t in terms}
         self._noise = {
             t: float(getattr(noise, OBS_TERMS[t].noise_key, 0.0)) * float(cfg.noise.noise_level)
             if OBS_TERMS[t].noise_key and self.noisy
@@ -97,9 +97,13 @@ class ObservationGroup:
         """Shape: (num_envs, dim)."""
         parts = []
         for t in self.terms:
-            x = OBS_TERMS[t].fn(s) * self._scale[t]
+            x = self._fn[t](s)
+            scale = self._scale[t]
+            if isinstance(scale, torch.Tensor) and scale.device != x.device:
+                scale = self._scale[t] = scale.to(x.device)
+            x = x * scale
             if self._noise[t] > 0.0:
-                x = x + (2.0 * torch.rand_like(x) - 1.0) * (self._noise[t] * self._scale[t])
+                x = x + (2.0 * torch.rand_like(x) - 1.0) * (self._noise[t] * scale)
             parts.append(x)
         return torch.clip(torch.cat(parts, dim=1), -self.clip, self.clip)
 
@@ -107,7 +111,16 @@ class ObservationGroup:
         """(term, start, end) column ranges of the group, for docs, export metadata and debugging."""
         out, start = [], 0
         for t in self.terms:
-            d = OBS_TERMS[t].fn(s).shape[1]
+            d = self._fn[t](s).shape[1]
             out.append((t, start, start + d))
             start += d
         return out
+
+
+def term_scale(scales, key: str | tuple[str, ...] | None) -> float | torch.Tensor:
+    """A term's scale: 1, one ``obs_scales`` value, or a row of them (one per column)."""
+    if key is None:
+        return 1.0
+    if isinstance(key, str):
+        return float(getattr(scales, key, 1.0))
+    return torch.tensor([float(getattr(scales, k, 1.0)) for k in key])
