@@ -93,11 +93,10 @@ def traverse_env(n: int = 1):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
     cfg.noise.add_noise = False
-    cfg.domain_rand.push_robots = False
+    for name in ("friction", "added_mass", "com_displacement", "motor_strength", "push"):
+        setattr(cfg.events, name, None)  # nominal physics, no pushes
     cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]
     cfg.init_state.base_vel_reset = 0.0
-    for k in ("randomize_friction", "randomize_base_mass", "randomize_com", "randomize_motor_strength"):
-        setattr(cfg.domain_rand, k, False)
     torch.manual_seed(0)
     return task_registry.make_env("go2_traverse", cfg, verbose=False)
 

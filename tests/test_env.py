@@ -16,9 +16,8 @@ def make(task: str = "go2_flat", n: int = 4, quiet_dr: bool = False, **edits):
     cfg.env.num_envs = n
     if quiet_dr:
         cfg.noise.add_noise = False
-        cfg.domain_rand.push_robots = False
-        for k in ("randomize_friction", "randomize_base_mass", "randomize_com", "randomize_motor_strength"):
-            setattr(cfg.domain_rand, k, False)
+        for name in ("friction", "added_mass", "com_displacement", "motor_strength", "push"):
+            setattr(cfg.events, name, None)  # nominal physics, no pushes
         cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]
         cfg.init_state.base_vel_reset = 0.0
     for path, value in edits.items():
@@ -166,10 +165,10 @@ def test_bad_input_is_refused_at_start_up():
         cfg.env.num_envs = 1
         cfg.commands.ranges.lin_vel_x = [1.0, 0.0]
         task_registry.make_env("go2_flat", cfg, verbose=False)
-    with pytest.raises(ValueError, match="friction_range"):
+    with pytest.raises(ValueError, match=r"events\.friction\.range"):
         cfg, _ = task_registry.make_cfgs("go2_flat")
         cfg.env.num_envs = 1
-        cfg.domain_rand.friction_range = [-0.5, 1.0]
+        cfg.events.friction.range = [-0.5, 1.0]
         task_registry.make_env("go2_flat", cfg, verbose=False)
 
 

@@ -16,7 +16,7 @@ def make_env(n: int = 8):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
     cfg.noise.add_noise = False
-    cfg.domain_rand.push_robots = False
+    cfg.events.push = None
     cfg.obstacles.curriculum = False
     return task_registry.make_env("go2_traverse", cfg, verbose=False)
 

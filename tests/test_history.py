@@ -15,7 +15,7 @@ def make_env(n: int = 2, history_length: int | None = None):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
     cfg.noise.add_noise = False  # exact equalities
-    cfg.domain_rand.push_robots = False
+    cfg.events.push = None
     if history_length is not None:
         cfg.observations.history_length = history_length
     torch.manual_seed(0)

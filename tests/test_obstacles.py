@@ -206,7 +206,7 @@ def stall_env(timeout_s: float):
     cfg.obstacles.stall_timeout_s = timeout_s
     cfg.init_state.base_vel_reset = 0.0  # a random start velocity could carry the robot 0.1 m: no progress by chance
     cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]
-    cfg.domain_rand.push_robots = False
+    cfg.events.push = None
     return task_registry.make_env("go2_traverse", cfg, verbose=False)
 
 

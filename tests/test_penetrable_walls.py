@@ -141,7 +141,7 @@ def make_cfg(n: int = 4, **penetrable):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
     cfg.noise.add_noise = False
-    cfg.domain_rand.push_robots = False
+    cfg.events.push = None
     cfg.obstacles.proportions = {"crack": 1.0, "tunnel": 1.0}
     cfg.obstacles.overrides = {"crack": {"train_range": [WIDTH, WIDTH]}}  # one width at every level
     for key, value in penetrable.items():

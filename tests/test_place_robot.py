@@ -20,7 +20,7 @@ def env():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 3
     cfg.noise.add_noise = False
-    cfg.domain_rand.push_robots = False
+    cfg.events.push = None
     cfg.obstacles.proportions = {"tunnel": 1.0}
     cfg.obstacles.overrides = {"tunnel": {"train_range": [CLEARANCE, CLEARANCE]}}  # one value at every level
     torch.manual_seed(0)

@@ -1,5 +1,5 @@
-"""Termination terms (legged_traverse/envs/terminations.py and the traverse task's) on fabricated state, their
-registry, and the per-env push timers (legged_traverse/envs/events.py)."""
+"""Termination terms (legged_traverse/envs/terminations.py and the traverse task's) on fabricated state, and their
+registry."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import pytest
 import torch
 
 import legged_traverse.tasks  # noqa: F401  (registers the traverse terms)
-from legged_traverse.envs import events
 from legged_traverse.envs.terminations import TERMINATIONS, resolve_termination_terms, termination
 from legged_traverse.envs.terms import DuplicateTermError
 from legged_traverse.registry import task_registry
@@ -122,38 +121,3 @@ def test_the_env_logs_each_terms_share_of_the_finished_episodes_under_its_key():
     for i, (term, _) in enumerate(env.termination_terms.values()):
         ended = min(i % 3 + 1, 2)  # of the finished envs 0, 1 and 3, those among 0..i%3
         assert float(log[term.episode_key]) == pytest.approx(ended / 3), term.episode_key
-
-
-# ============================================================================ pushes
-def test_push_timers_push_each_env_on_its_own_step_then_every_interval():
-    countdown = torch.tensor([1, 2, 3])
-    pushed = []
-    for _ in range(6):
-        countdown, due = events.advance_push_timers(countdown, 3)
-        pushed.append(due.tolist())
-    assert pushed == [[True, False, False], [False, True, False], [False, False, True]] * 2
-
-
-def test_first_pushes_are_drawn_per_env_over_one_interval():
-    torch.manual_seed(0)
-    first = events.draw_push_countdown(50, 64, "cpu")
-    assert int(first.min()) >= 1 and int(first.max()) <= 50
-    assert len(set(first.tolist())) > 10  # spread out, not one step for all
-
-
-def test_the_env_pushes_different_envs_at_different_steps(monkeypatch):
-    env_cfg, _ = task_registry.make_cfgs("go2_flat")
-    env_cfg.env.num_envs = 3
-    env_cfg.domain_rand.push_interval_s = 0.1  # 5 policy steps
-    env = task_registry.make_env("go2_flat", env_cfg, verbose=False)
-    assert env.push_interval == 5
-    kick = 3.0
-    monkeypatch.setattr(events, "push_velocity", lambda n, vmax, device: torch.full((n, 2), kick))
-    env.push_countdown = torch.tensor([1, 2, 4])
-    pushed_at = {i: [] for i in range(3)}
-    for step in range(6):
-        env.step(torch.zeros(3, env.num_actions))
-        for i in range(3):
-            if torch.allclose(env.sim.qvel[i, 0:2], torch.tensor([kick, kick])):
-                pushed_at[i].append(step)
-    assert pushed_at == {0: [0, 5], 1: [1], 2: [3]}

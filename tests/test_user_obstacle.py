@@ -37,7 +37,7 @@ def quiet_cfg(task: str, n: int = N):
     cfg, _ = task_registry.make_cfgs(task)
     cfg.env.num_envs = n
     cfg.noise.add_noise = False
-    cfg.domain_rand.push_robots = False
+    cfg.events.push = None
     return cfg
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import os
 
-from legged_traverse.utils.config import moved_key
+from legged_traverse.utils.config import moved_key, switched_key
 
 RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "resources")
 
@@ -29,7 +29,7 @@ class LeggedRobotCfg:
         episode_length_s = 20.0  # episode time-out, reported separately (bootstrapped by PPO)
 
     class terrain:
-        friction = 1.0  # nominal friction of every geom (randomised by domain_rand)
+        friction = 1.0  # nominal friction of every geom (randomised by events.friction)
 
     class commands:
         resampling_time = 10.0  # [s]
@@ -70,18 +70,28 @@ class LeggedRobotCfg:
         terminate_after_contacts_on: list[str] = []  # substrings of link bodies (termination)
         contact_force_threshold = 1.0  # [N] above this a sensed contact counts
 
-    class domain_rand:
-        randomize_friction = True
-        friction_range = [0.5, 1.25]
-        randomize_base_mass = True
-        added_mass_range = [-1.0, 2.0]  # [kg]
-        randomize_com = True
-        com_displacement_range = [-0.05, 0.05]  # [m] per axis
-        randomize_motor_strength = True
-        motor_strength_range = [0.9, 1.1]  # multiplies kp and kd (the whole PD torque)
-        push_robots = True
-        push_interval_s = 15.0
-        max_push_vel_xy = 1.0  # [m/s]
+    class events:
+        """Domain randomisation and pushes (``envs/events.py``), each a group of its parameters.
+
+        ``None`` turns an inherited event off (CLI: ``--set env.events.push=None``). Reset events draw anew at every
+        reset; an interval event fires on a per-env timer of ``interval_s``.
+        """
+
+        class friction:
+            range = [0.5, 1.25]  # x the nominal friction of every geom
+
+        class added_mass:
+            range = [-1.0, 2.0]  # [kg] on the base
+
+        class com_displacement:
+            range = [-0.05, 0.05]  # [m] per axis, the base's centre of mass
+
+        class motor_strength:
+            range = [0.9, 1.1]  # multiplies kp and kd (the whole PD torque)
+
+        class push:
+            interval_s = 15.0
+            max_vel_xy = 1.0  # [m/s]
 
     class rewards:
         class scales:
@@ -173,6 +183,9 @@ class LeggedRobotCfg:
         noisy_groups = ["policy"]  # groups that get sensor noise
         history_length = 0  # > 0: a "history" group of the last K policy observations, oldest first, flattened
 
+        class params:
+            """Each observation term's keyword parameters, by term name, for the terms that take any."""
+
     class sim:
         dt = 0.005
         solver_iterations = 4
@@ -189,6 +202,17 @@ moved_key("rewards.feet_air_time_target", "rewards.params.feet_air_time.target")
 moved_key("rewards.feet_clearance_target", "rewards.params.feet_clearance.target")
 moved_key("rewards.base_height_target", "rewards.params.base_height.target")
 moved_key("rewards.collision_force_saturation", "rewards.params.collision_force.saturation")
+
+# Domain randomisation and pushes were the legged_gym ``domain_rand`` group before they became event terms (events).
+for _name in ("friction", "added_mass", "com_displacement", "motor_strength"):
+    moved_key(f"domain_rand.{_name}_range", f"events.{_name}.range")
+moved_key("domain_rand.push_interval_s", "events.push.interval_s")
+moved_key("domain_rand.max_push_vel_xy", "events.push.max_vel_xy")
+switched_key("domain_rand.randomize_friction", "events.friction")
+switched_key("domain_rand.randomize_base_mass", "events.added_mass")
+switched_key("domain_rand.randomize_com", "events.com_displacement")
+switched_key("domain_rand.randomize_motor_strength", "events.motor_strength")
+switched_key("domain_rand.push_robots", "events.push")
 
 
 class LeggedRobotCfgPPO:

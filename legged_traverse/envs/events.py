@@ -1,63 +1,212 @@
-"""Domain randomisation and pushes: draws per env, written into the batched model fields in place.
+"""Event terms: what the env does to the worlds at a reset or on a timer (domain randomisation, pushes).
 
-Pushes run on per-env timers (one countdown per env, drawn at its reset), so the envs are not all pushed in the same
-step.
+The config's ``events`` group lists the events in use, each as a group of its keyword parameters (``None`` turns an
+inherited event off). An event is registered once under a name with its mode:
 
-The draws are kept by the env (``dr_*`` buffers) and exposed as the ``privileged`` observation group.
+- ``"reset"``: run at every reset for the envs being reset (e.g. a new friction draw);
+- ``"interval"``: run on a per-env timer of ``interval_s`` seconds (a setting of its group, read by the env, not a
+  parameter of the function). Each env's first firing is drawn at its reset, uniform over one interval, so the envs
+  are not all pushed in the same step.
+
+An event is ``fn(s, envs, **params)``: ``envs`` is a boolean mask over all envs, and every random draw is made for all
+envs and kept for the masked ones, so no count reaches the host. Events run in the order they were registered, not in
+the config's order, so a config that lists them differently draws the same random stream.
+
+The randomisation draws are kept by the env (``dr_*`` buffers, nominal while an event is off) and exposed as the
+``privileged`` observation group. Tasks register their own events with :func:`event`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import torch
 
 from legged_traverse.envs.commands import uniform
+from legged_traverse.envs.terms import TermRegistry, bind_params
+
+MODES = ("reset", "interval")
 
 
-def check_range(name: str, r, low_bound: float | None = None) -> None:
-    """Raise ValueError for a reversed range or one below a physical bound."""
-    lo, hi = float(r[0]), float(r[1])
-    if lo > hi:
-        raise ValueError(f"domain_rand.{name} = [{lo}, {hi}] is reversed (low > high)")
-    if low_bound is not None and lo < low_bound:
-        raise ValueError(f"domain_rand.{name} = [{lo}, {hi}] goes below {low_bound}")
+@dataclass(frozen=True)
+class EventTerm:
+    """One registered event.
 
-
-def draw_physics(dr, n: int, num_actions: int, device) -> dict[str, torch.Tensor]:
-    """Sample friction (n,), added base mass (n,), CoM displacement (n, 3) and motor strength (n, num_actions).
-
-    Disabled randomisations give the nominal value (friction 1 x nominal, 0 kg, 0 m, strength 1).
+    Attributes:
+        fn: ``fn(s, envs, **params) -> None``; ``envs`` is a bool mask of shape (num_envs,).
+        mode: ``"reset"`` or ``"interval"``.
+        check: ``check(params, where)`` raises ValueError for parameters the event cannot use (``None``: no check).
     """
-    ones, zeros = torch.ones(n, device=device), torch.zeros(n, device=device)
-    friction = uniform(*dr.friction_range, n, device) if dr.randomize_friction else ones
-    mass = uniform(*dr.added_mass_range, n, device) if dr.randomize_base_mass else zeros
-    if dr.randomize_com:
-        lo, hi = dr.com_displacement_range
-        com = lo + (hi - lo) * torch.rand(n, 3, device=device)
-    else:
-        com = torch.zeros(n, 3, device=device)
-    if dr.randomize_motor_strength:
-        lo, hi = dr.motor_strength_range
-        strength = lo + (hi - lo) * torch.rand(n, num_actions, device=device)
-    else:
-        strength = torch.ones(n, num_actions, device=device)
-    return {"friction": friction, "added_mass": mass, "com_displacement": com, "motor_strength": strength}
+
+    fn: Callable[..., None]
+    mode: str
+    check: Callable[[dict, str], None] | None = None
 
 
-def draw_push_countdown(interval: int, n: int, device) -> torch.Tensor:
-    """Policy steps to each env's first push, uniform over 1..``interval``. Shape: (n,), long."""
+@dataclass(frozen=True)
+class BoundEvent:
+    """An event of the config, its parameters bound.
+
+    Attributes:
+        name: The event's name.
+        fn: ``fn(s, envs)``.
+        mode: ``"reset"`` or ``"interval"``.
+        interval: Policy steps between firings (interval events; 0 for reset events).
+    """
+
+    name: str
+    fn: Callable[..., None]
+    mode: str
+    interval: int = 0
+
+
+EVENTS: TermRegistry[EventTerm] = TermRegistry("event")
+
+
+def event(mode: str, check: Callable[[dict, str], None] | None = None) -> Callable:
+    """Decorator: register the function as the event of the same name.
+
+    Raises:
+        ValueError: an unknown mode.
+        DuplicateTermError: if the name is taken.
+    """
+    if mode not in MODES:
+        raise ValueError(f"event mode must be one of {MODES}, got {mode!r}")
+
+    def register(fn: Callable[..., None]) -> Callable[..., None]:
+        EVENTS.add(fn.__name__, EventTerm(fn, mode, check))
+        return fn
+
+    return register
+
+
+def resolve_event_terms(spec: dict[str, dict | None], policy_dt: float) -> list[BoundEvent]:
+    """The events of the config's ``events`` group (as a dict), in registration order, their parameters bound.
+
+    Raises:
+        KeyError: an unknown event, or parameters missing or unknown.
+        ValueError: parameters the event cannot use (e.g. a reversed range, a non-positive interval).
+    """
+    EVENTS.lookup(spec, "events")
+    bound = []
+    for name, term in EVENTS.items():
+        if spec.get(name) is None:
+            continue
+        params, where, interval = dict(spec[name]), f"events.{name}", 0
+        if term.mode == "interval":
+            if "interval_s" not in params:
+                raise KeyError(f"{where}: missing setting 'interval_s' (seconds between firings)")
+            interval_s = float(params.pop("interval_s"))
+            if not interval_s > 0.0:
+                raise ValueError(f"{where}.interval_s must be positive, got {interval_s}")
+            interval = max(1, int(round(interval_s / policy_dt)))
+        if term.check is not None:
+            term.check(params, where)
+        bound.append(BoundEvent(name, bind_params(term.fn, params, where, leading=2), term.mode, interval))
+    return bound
+
+
+def nominal_draws(n: int, num_actions: int, device) -> dict[str, torch.Tensor]:
+    """The ``dr_*`` buffers' values with every randomisation off: friction x1, 0 kg, 0 m, strength 1."""
+    return {
+        "dr_friction": torch.ones(n, device=device),
+        "dr_added_mass": torch.zeros(n, device=device),
+        "dr_com_displacement": torch.zeros(n, 3, device=device),
+        "dr_motor_strength": torch.ones(n, num_actions, device=device),
+    }
+
+
+def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
+    """A check that ``params["range"]`` is ``[low, high]`` with low <= high (and low >= ``low_bound``)."""
+
+    def check(params: dict, where: str) -> None:
+        if "range" not in params:
+            return  # bind_params names the missing parameter
+        lo, hi = (float(v) for v in params["range"])
+        if lo > hi:
+            raise ValueError(f"{where}.range = [{lo}, {hi}] is reversed (low > high)")
+        if low_bound is not None and lo < low_bound:
+            raise ValueError(f"{where}.range = [{lo}, {hi}] goes below {low_bound}")
+
+    return check
+
+
+def keep(envs: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+    """``new`` in the rows of ``envs`` (a mask over dim 0), ``old`` elsewhere."""
+    return torch.where(envs.view(-1, *([1] * (old.dim() - 1))), new, old)
+
+
+def _rand(s, *shape: int) -> torch.Tensor:
+    return torch.rand(s.num_envs, *shape, device=s.device)
+
+
+# ---------------------------------------------------------------------------------------------- reset events
+@event("reset", check=range_check(0.0))
+def friction(s, envs: torch.Tensor, range: list[float]) -> None:
+    """Scale every geom's sliding friction by one draw per env from ``range`` (x nominal)."""
+    draw = uniform(*range, s.num_envs, s.device)
+    s.dr_friction.copy_(keep(envs, draw, s.dr_friction))
+    geom = s.sim.model_view("geom_friction")[:, :, 0]
+    geom.copy_(keep(envs, s.nominal_friction * s.dr_friction.unsqueeze(1), geom))
+
+
+@event("reset", check=range_check())
+def added_mass(s, envs: torch.Tensor, range: list[float]) -> None:
+    """Add one draw per env from ``range`` [kg] to the base's mass."""
+    draw = uniform(*range, s.num_envs, s.device)
+    s.dr_added_mass.copy_(keep(envs, draw, s.dr_added_mass))
+    mass = s.sim.model_view("body_mass")[:, s.base_body]
+    mass.copy_(keep(envs, s.nominal_base_mass + s.dr_added_mass, mass))
+
+
+@event("reset", check=range_check())
+def com_displacement(s, envs: torch.Tensor, range: list[float]) -> None:
+    """Move the base's centre of mass by a draw per env and axis from ``range`` [m]."""
+    lo, hi = range
+    draw = lo + (hi - lo) * _rand(s, 3)
+    s.dr_com_displacement.copy_(keep(envs, draw, s.dr_com_displacement))
+    ipos = s.sim.model_view("body_ipos")[:, s.base_body]
+    ipos.copy_(keep(envs, s.nominal_base_ipos + s.dr_com_displacement, ipos))
+
+
+@event("reset", check=range_check(0.0))
+def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
+    """Scale each motor's PD gains (the whole PD torque, kp and kd) by a draw per env and motor from ``range``."""
+    lo, hi = range
+    draw = lo + (hi - lo) * _rand(s, s.num_actions)
+    s.dr_motor_strength.copy_(keep(envs, draw, s.dr_motor_strength))
+    kp, kd, strength = s.cfg.control.stiffness, s.cfg.control.damping, s.dr_motor_strength
+    gain, bias = s.sim.model_view("actuator_gainprm")[:, :, 0], s.sim.model_view("actuator_biasprm")
+    gain.copy_(keep(envs, kp * strength, gain))
+    bias[:, :, 1].copy_(keep(envs, -kp * strength, bias[:, :, 1]))
+    bias[:, :, 2].copy_(keep(envs, -kd * strength, bias[:, :, 2]))
+
+
+# ------------------------------------------------------------------------------------------- interval events
+def push_velocity(n: int, max_vel_xy: float, device) -> torch.Tensor:
+    """Planar base velocity kicks, uniform in ``[-max_vel_xy, max_vel_xy]`` per axis. Shape: (n, 2)."""
+    return (2.0 * torch.rand(n, 2, device=device) - 1.0) * max_vel_xy
+
+
+@event("interval")
+def push(s, envs: torch.Tensor, max_vel_xy: float) -> None:
+    """Set the base's planar velocity of the envs due to a kick (:func:`push_velocity`) [m/s]."""
+    kick = push_velocity(s.num_envs, max_vel_xy, s.device)
+    s.sim.qvel[:, 0:2] = keep(envs, kick, s.sim.qvel[:, 0:2])
+
+
+# ------------------------------------------------------------------------------------------------- timers
+def draw_countdown(interval: int, n: int, device) -> torch.Tensor:
+    """Policy steps to each env's first firing, uniform over 1..``interval``. Shape: (n,), long."""
     return torch.randint(1, interval + 1, (n,), device=device)
 
 
-def advance_push_timers(countdown: torch.Tensor, interval: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """One policy step of the per-env push timers: ``(new countdown, envs pushed now)``, each of shape (n,).
+def advance_timers(countdown: torch.Tensor, interval: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """One policy step of per-env timers: ``(new countdown, envs due now)``, each of shape (n,).
 
-    A pushed env's timer starts again at ``interval``.
+    A due env's timer starts again at ``interval``.
     """
     left = countdown - 1
     due = left <= 0
     return torch.where(due, torch.full_like(left, interval), left), due
-
-
-def push_velocity(n: int, max_push_vel_xy: float, device) -> torch.Tensor:
-    """Planar base velocity kicks. Shape: (n, 2)."""
-    return (2.0 * torch.rand(n, 2, device=device) - 1.0) * max_push_vel_xy

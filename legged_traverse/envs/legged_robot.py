@@ -82,11 +82,6 @@ class LeggedRobot(VecEnv):
     # ================================================================== set-up
     def _validate_cfg(self) -> None:
         cmd_fns.validate_ranges(self.cfg.commands.ranges)
-        dr = self.cfg.domain_rand
-        events.check_range("friction_range", dr.friction_range, 0.0)
-        events.check_range("added_mass_range", dr.added_mass_range)
-        events.check_range("com_displacement_range", dr.com_displacement_range)
-        events.check_range("motor_strength_range", dr.motor_strength_range, 0.0)
         if not float(self.cfg.asset.contact_force_threshold) >= 0.0:
             raise ValueError(
                 f"asset.contact_force_threshold must be >= 0 N, got {self.cfg.asset.contact_force_threshold} "
@@ -181,16 +176,19 @@ class LeggedRobot(VecEnv):
         self.common_step_counter = 0
         self.episode_sums: dict[str, torch.Tensor] = {}
         self.extras: dict = {}
-        draws = events.draw_physics(self.cfg.domain_rand, n, a, dev)
-        self.dr_friction, self.dr_added_mass = draws["friction"], draws["added_mass"]
-        self.dr_com_displacement, self.dr_motor_strength = draws["com_displacement"], draws["motor_strength"]
+        for name, nominal in events.nominal_draws(n, a, dev).items():  # dr_friction, ...: the privileged group
+            setattr(self, name, nominal)
+        self.events = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
+        self.reset_events = [e for e in self.events if e.mode == "reset"]
+        self.interval_events = [e for e in self.events if e.mode == "interval"]
+        self.event_countdown = {e.name: z(n, dtype=torch.long) for e in self.interval_events}  # drawn at reset
+        # drawn at construction too, not only at the first reset, as the env always has: a seed gives the same worlds
+        self._run_reset_events(torch.ones(n, dtype=torch.bool, device=dev))
         init = self.cfg.init_state
         self.init_qpos_root = torch.tensor(list(init.pos) + list(init.rot), device=dev, dtype=torch.float)
         self.safe_qpos = torch.zeros(1, self.scene.model.nq, device=dev)  # where a non-finite world is put back
         self.safe_qpos[:, :7] = self.init_qpos_root
         self.safe_qpos[:, self.qpos_idx] = self.default_dof_pos
-        self.push_interval = max(1, int(round(self.cfg.domain_rand.push_interval_s / self.policy_dt)))
-        self.push_countdown = z(n, dtype=torch.long)  # policy steps to each env's next push, drawn at its reset
         self.termination_terms = resolve_termination_terms(class_to_dict(self.cfg.terminations))
         for term, _ in self.termination_terms.values():  # each term's latest result, e.g. tilt_fall_buf
             setattr(self, term.buffer, z(n, dtype=torch.bool))
@@ -200,6 +198,7 @@ class LeggedRobot(VecEnv):
         spec = class_to_dict(self.cfg.observations)
         noisy = set(spec.pop("noisy_groups", []))
         self.history_length = int(spec.pop("history_length", 0))
+        spec.pop("params", None)  # the terms' parameters, which each group binds
         unknown = sorted(noisy - set(spec))
         if unknown:
             raise KeyError(f"observations.noisy_groups names unknown groups {unknown}")
@@ -331,11 +330,9 @@ class LeggedRobot(VecEnv):
             self.commands[:, 2] = cmd_fns.heading_to_yaw_rate(
                 self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
             )
-        dr = self.cfg.domain_rand
-        if dr.push_robots:  # each env on its own timer, so envs are not all pushed in the same step
-            self.push_countdown, due = events.advance_push_timers(self.push_countdown, self.push_interval)
-            kick = events.push_velocity(self.num_envs, dr.max_push_vel_xy, self.device)
-            self.sim.qvel[:, 0:2] = torch.where(due.unsqueeze(1), kick, self.sim.qvel[:, 0:2])
+        for e in self.interval_events:  # each env on its own timer, so envs are not all pushed in the same step
+            self.event_countdown[e.name], due = events.advance_timers(self.event_countdown[e.name], e.interval)
+            e.fn(self, due)
 
     def _check_termination(self) -> None:
         """Evaluate every termination term (``cfg.terminations``) into its buffer.
@@ -404,10 +401,10 @@ class LeggedRobot(VecEnv):
         col = mask.unsqueeze(1)
         self._log_episodes(mask)
         self._reset_physics(mask)
-        self._redraw_physics(mask)
-        if self.cfg.domain_rand.push_robots:  # no draw at all without pushes: evaluation rollouts stay as they were
-            fresh = events.draw_push_countdown(self.push_interval, self.num_envs, self.device)
-            self.push_countdown = torch.where(mask, fresh, self.push_countdown)
+        self._run_reset_events(mask)
+        for e in self.interval_events:  # no draw at all without interval events: evaluation rollouts stay the same
+            fresh = events.draw_countdown(e.interval, self.num_envs, self.device)
+            self.event_countdown[e.name] = torch.where(mask, fresh, self.event_countdown[e.name])
         fresh = cmd_fns.sample_commands(
             self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
         )
@@ -440,31 +437,10 @@ class LeggedRobot(VecEnv):
         self.sim.data_view("actuator_force").masked_fill_(col, 0.0)
         self.sim.clear_warmstart(mask)
 
-    def _redraw_physics(self, mask: torch.Tensor) -> None:
-        """New friction, base mass, CoM and motor strength for the worlds in ``mask``, written into the batched model.
-
-        Drawn for every env and kept for the masked ones (``torch.where``), so no count reaches the host.
-        """
-        draws = events.draw_physics(self.cfg.domain_rand, self.num_envs, self.num_actions, self.device)
-
-        def keep(new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
-            return torch.where(mask.view(-1, *([1] * (old.dim() - 1))), new, old)
-
-        for name in ("friction", "added_mass", "com_displacement", "motor_strength"):
-            buf = getattr(self, f"dr_{name}")
-            buf.copy_(keep(draws[name], buf))
-        sim, b = self.sim, self.base_body
-        friction = sim.model_view("geom_friction")[:, :, 0]
-        friction.copy_(keep(self.nominal_friction * draws["friction"].unsqueeze(1), friction))
-        mass = sim.model_view("body_mass")[:, b]
-        mass.copy_(keep(self.nominal_base_mass + draws["added_mass"], mass))
-        ipos = sim.model_view("body_ipos")[:, b]
-        ipos.copy_(keep(self.nominal_base_ipos + draws["com_displacement"], ipos))
-        kp, kd, strength = self.cfg.control.stiffness, self.cfg.control.damping, draws["motor_strength"]
-        gain, bias = sim.model_view("actuator_gainprm")[:, :, 0], sim.model_view("actuator_biasprm")
-        gain.copy_(keep(kp * strength, gain))
-        bias[:, :, 1].copy_(keep(-kp * strength, bias[:, :, 1]))
-        bias[:, :, 2].copy_(keep(-kd * strength, bias[:, :, 2]))
+    def _run_reset_events(self, mask: torch.Tensor) -> None:
+        """The reset events of ``cfg.events`` (new friction, base mass, CoM, motor strength, ...) for ``mask``."""
+        for e in self.reset_events:
+            e.fn(self, mask)
 
     def _log_episodes(self, envs: torch.Tensor) -> None:
         """Put the episode statistics of finished envs in ``extras["log"]`` beside the per-step metrics.

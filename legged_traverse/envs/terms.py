@@ -61,24 +61,26 @@ class TermRegistry(Mapping, Generic[T]):
         return len(self._terms)
 
 
-def term_parameters(fn: Callable) -> list[str]:
-    """The names of ``fn``'s parameters after the state ``s``."""
-    return list(inspect.signature(fn).parameters)[1:]
+def term_parameters(fn: Callable, leading: int = 1) -> list[str]:
+    """The names of ``fn``'s parameters after its ``leading`` call arguments (the state ``s``, ...)."""
+    return list(inspect.signature(fn).parameters)[leading:]
 
 
-def bind_params(fn: Callable, params: dict[str, Any] | None, where: str) -> Callable:
+def bind_params(fn: Callable, params: dict[str, Any] | None, where: str, leading: int = 1) -> Callable:
     """``fn`` with its parameters bound from ``params`` (``fn`` itself when it takes none).
 
     Args:
         fn: A term, ``fn(s, **params)``.
         params: Parameter values by name (``None``: none given).
         where: The config path of the parameters, for error messages (e.g. ``rewards.params.tracking_lin_vel``).
+        leading: How many arguments the env passes at each call before the parameters (1: the state ``s``; an
+            event's 2: ``s, envs``).
 
     Raises:
         KeyError: a parameter of ``fn`` is not given, or a given one is not a parameter of ``fn``.
     """
     params = dict(params or {})
-    wanted = term_parameters(fn)
+    wanted = term_parameters(fn, leading)
     unknown = sorted(set(params) - set(wanted))
     if unknown:
         raise KeyError(f"{where}: unknown parameter(s) {unknown}; the term takes {wanted or 'none'}")

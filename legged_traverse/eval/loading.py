@@ -17,7 +17,7 @@ from legged_traverse.utils.trained_physics import apply_trained_control
 def configure_for_play(env_cfg) -> None:
     """Evaluation settings: no sensor noise, no pushes, nominal physics."""
     env_cfg.noise.add_noise = False
-    env_cfg.domain_rand.push_robots = False
+    env_cfg.events.push = None
 
 
 def evaluation_cfgs(args, configure=None):

@@ -81,7 +81,7 @@ def train(args):
 
 # The groups whose change alters what a resumed run learns; the rest (num_envs, run names, ...) may differ freely.
 DRIFT_GROUPS = {
-    "env_cfg.json": ("rewards", "obstacles", "commands", "domain_rand"),
+    "env_cfg.json": ("rewards", "obstacles", "commands", "events"),
     "train_cfg.json": ("algorithm",),
 }
 

@@ -194,11 +194,37 @@ def moved_key(old: str, *new: str) -> None:
     MOVED_KEYS[old] = tuple(new)
 
 
+# Groups of terms (terminations, events): setting a term's group to ``None`` turns the term off.
+TERM_GROUPS = ("terminations", "events")
+
+# On/off settings that became a term group's presence: an old dotted path to the group (``False``: the group is None).
+SWITCHED_KEYS: dict[str, str] = {}
+
+
+def switched_key(old: str, group: str) -> None:
+    """Record that the bool setting ``old`` is now whether the term group ``group`` is on (not ``None``)."""
+    SWITCHED_KEYS[old] = group
+
+
+def _switch(cfg: Any, old: str, group: str, value: Any) -> None:
+    if not isinstance(value, bool):
+        raise ValueError(f"config key '{old}' (now: is '{group}' on) takes True or False; got {value!r}")
+    if not value:
+        set_dotted(cfg, group, None)
+        return
+    node = cfg
+    for name in group.split("."):
+        node = getattr(node, name, None)
+    if node is None:
+        raise ValueError(f"config key '{old}' = True: '{group}' is off in this config; turn it on in a config class")
+
+
 def set_dotted(cfg: Any, path: str, value: Any) -> None:
     """Sets one setting of a config *instance* by its dotted path, e.g. ``rewards.scales.feet_air_time``.
 
     Every group on the path and the setting itself must exist, except that a new setting may be added to a group
-    named in :data:`OPEN_GROUPS` (a reward scale: the reward registry checks its name). A number may replace a
+    named in :data:`OPEN_GROUPS` (a reward scale: the reward registry checks its name). A term's group in
+    :data:`TERM_GROUPS` may be set to ``None`` (``terminations.tilt``: the term is off). A number may replace a
     number (a bool only a bool); otherwise the new value must have the old one's type (or the old one must be ``None``).
 
     Args:
@@ -214,6 +240,9 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
         for new in MOVED_KEYS[path]:
             set_dotted(cfg, new, value)
         return
+    if path in SWITCHED_KEYS:
+        _switch(cfg, path, SWITCHED_KEYS[path], value)
+        return
     *groups, leaf = path.split(".")
     node = cfg
     for i, name in enumerate(groups):
@@ -227,6 +256,9 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
         raise _unknown_key(path, leaf, _public_names(node), prefix=groups)
     old = getattr(node, leaf, None)
     if is_config_node(old):
+        if value is None and groups and groups[-1] in TERM_GROUPS:
+            setattr(node, leaf, None)  # the term is off
+            return
         raise ValueError(f"config key '{path}' is a group; set one of its fields ({', '.join(_public_names(old))})")
 
     def is_number(v: Any) -> bool:
@@ -257,6 +289,19 @@ def _moved_forward(d: dict) -> dict:
             for name in new_groups:
                 target = target.setdefault(name, {})
             target[new_leaf] = value
+    for old, group in SWITCHED_KEYS.items():
+        *groups, leaf = old.split(".")
+        node = d
+        for name in groups:
+            node = node.get(name) if isinstance(node, dict) else None
+        if not isinstance(node, dict) or leaf not in node:
+            continue
+        if node.pop(leaf) is False:
+            *parents, name = group.split(".")
+            target = d
+            for p in parents:
+                target = target.setdefault(p, {})
+            target[name] = None
     return d
 
 
