@@ -113,14 +113,14 @@ def test_bad_configs_fail_when_the_task_starts():
     with pytest.raises(KeyError, match="lava"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
     cfg.obstacles.proportions = {"tunnel": 1.0}
-    cfg.obstacles.lane_half_width = 0.0
-    with pytest.raises(ValueError, match="lane_half_width must be positive"):
+    cfg.terminations.lane.half_width = 0.0
+    with pytest.raises(ValueError, match="terminations.lane.half_width must be positive"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
-    cfg.obstacles.lane_half_width = 0.75
-    cfg.obstacles.stall_timeout_s = -1.0
-    with pytest.raises(ValueError, match="stall_timeout_s must be >= 0"):
+    cfg.terminations.lane.half_width = 0.75
+    cfg.terminations.stall.timeout_s = -1.0
+    with pytest.raises(ValueError, match="terminations.stall.timeout_s must be >= 0"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
-    cfg.obstacles.stall_timeout_s, cfg.obstacles.stall_progress = 2.0, 0.0
+    cfg.terminations.stall.timeout_s, cfg.obstacles.stall_progress = 2.0, 0.0
     with pytest.raises(ValueError, match="stall_progress positive"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
 
@@ -133,7 +133,7 @@ def test_the_lane_does_not_reach_around_obstacles_that_span_it(cls):
     """Highland, tunnel and crack reach farther sideways than a robot whose base stays in the lane: at every end of
     their train and test ranges, going around them means leaving the lane."""
     cfg, _ = task_registry.make_cfgs("go2_traverse")
-    lane = float(cfg.obstacles.lane_half_width)
+    lane = float(cfg.terminations.lane.half_width)
     obstacle = cls(None)
     for value in obstacle.train_range + obstacle.test_range:
         centers, halves = obstacle.boxes(torch.tensor([float(value)]), torch.ones(1), 1.0)
@@ -143,7 +143,7 @@ def test_the_lane_does_not_reach_around_obstacles_that_span_it(cls):
 
 def test_the_lane_leaves_room_to_sidestep_a_barrier():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
-    lane = float(cfg.obstacles.lane_half_width)
+    lane = float(cfg.terminations.lane.half_width)
     barrier = Barrier(None)
     for value in barrier.train_range + barrier.test_range:  # the wall's inner face is `value` from the centre line
         assert ROBOT_HALF_WIDTH - float(value) < lane - 0.3  # the needed sidestep, with 0.3 m to spare
@@ -153,7 +153,7 @@ def test_going_around_the_obstacle_ends_the_episode_and_costs_a_fall():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 2
     env = task_registry.make_env("go2_traverse", cfg, verbose=False)
-    lane = float(cfg.obstacles.lane_half_width)
+    lane = float(cfg.terminations.lane.half_width)
     env.sim.qpos[0, 1] = env.start_pos[0, 1] + lane + 0.1  # env 0 is beyond the lane; env 1 just inside it
     env.sim.qpos[1, 1] = env.start_pos[1, 1] - lane + 0.1
     _, rew, dones, extras = env.step(torch.zeros(2, env.num_actions))
@@ -168,7 +168,7 @@ def test_past_the_goal_line_the_lane_no_longer_holds():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 2
     env = task_registry.make_env("go2_traverse", cfg, verbose=False)
-    lane = float(cfg.obstacles.lane_half_width)
+    lane = float(cfg.terminations.lane.half_width)
     env.sim.qpos[:, 0] = env.course.goal_x + 1.0  # both past the line, on the floor (a highland's line is on top)
     env.sim.qpos[:, 1] = env.start_pos[:, 1] + lane + 0.5
     env.course.centers[:] = 50.0  # no obstacle under them
@@ -203,7 +203,7 @@ def stall_env(timeout_s: float):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 2
     cfg.commands.ranges.lin_vel_x = [0.8, 0.8]  # always commanded to walk
-    cfg.obstacles.stall_timeout_s = timeout_s
+    cfg.terminations.stall.timeout_s = timeout_s
     cfg.init_state.base_vel_reset = 0.0  # a random start velocity could carry the robot 0.1 m: no progress by chance
     cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]
     cfg.events.push = None

@@ -13,7 +13,7 @@ from legged_traverse.envs.terminations import TERMINATIONS, resolve_termination_
 from legged_traverse.envs.terms import DuplicateTermError
 from legged_traverse.registry import task_registry
 from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg
-from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.config import class_to_dict, set_dotted
 
 ns = types.SimpleNamespace
 TRAVERSE_SPEC = class_to_dict(Go2TraverseCfg.terminations)
@@ -25,13 +25,12 @@ def fired(name: str, s, spec=None) -> list[bool]:
 
 
 def obstacle_state(**overrides) -> types.SimpleNamespace:
-    """Four envs, goal line at x = 2 m, lane 0.75 m, stall time-out 1 s."""
+    """Four envs, goal line at x = 2 m (the lane's and stall's parameters: ``TRAVERSE_SPEC``, or as given)."""
     s = ns(
         base_pos=torch.tensor([[0.0, 0.0, 0.3], [1.0, 0.8, 0.3], [2.5, 1.5, 0.3], [1.5, -0.7, 0.3]]),
         start_pos=torch.zeros(4, 3),
         course=ns(goal_x=torch.full((4,), 2.0)),
         stall_time=torch.tensor([1.5, 0.5, 3.0, 0.9]),
-        cfg=ns(obstacles=ns(lane_half_width=0.75, stall_timeout_s=1.0)),
     )
     for k, v in overrides.items():
         setattr(s, k, v)
@@ -72,15 +71,13 @@ def test_tilt_fires_past_its_limit_and_reads_the_limit_from_its_parameters():
 
 
 def test_lane_fires_sideways_past_the_half_width_before_the_goal_line_only():
-    assert fired("lane", obstacle_state()) == [False, True, False, False]  # env 2 is past the line: free
-    wide = obstacle_state(cfg=ns(obstacles=ns(lane_half_width=1.0, stall_timeout_s=1.0)))
-    assert fired("lane", wide) == [False, False, False, False]
+    assert fired("lane", obstacle_state(), {"lane": {"half_width": 0.75}}) == [False, True, False, False]  # env 2: past
+    assert fired("lane", obstacle_state(), {"lane": {"half_width": 1.0}}) == [False, False, False, False]
 
 
 def test_stall_fires_after_its_timeout_before_the_goal_line_and_never_when_off():
-    assert fired("stall", obstacle_state()) == [True, False, False, False]
-    off = obstacle_state(cfg=ns(obstacles=ns(lane_half_width=0.75, stall_timeout_s=0.0)))
-    assert fired("stall", off) == [False] * 4
+    assert fired("stall", obstacle_state(), {"stall": {"timeout_s": 1.0}}) == [True, False, False, False]
+    assert fired("stall", obstacle_state(), {"stall": {"timeout_s": 0.0}}) == [False] * 4
 
 
 def test_unknown_term_missing_parameter_and_duplicate_are_refused():
@@ -88,8 +85,8 @@ def test_unknown_term_missing_parameter_and_duplicate_are_refused():
         resolve_termination_terms({"fall": {}})
     with pytest.raises(KeyError, match=r"terminations.tilt: missing parameter\(s\) \['max_gravity_z'\]"):
         resolve_termination_terms({"tilt": {}})
-    with pytest.raises(KeyError, match="terminations.lane: unknown parameter"):
-        resolve_termination_terms({"lane": {"half_width": 1.0}})
+    with pytest.raises(KeyError, match=r"terminations.lane: unknown parameter\(s\) \['width'\]"):
+        resolve_termination_terms({"lane": {"half_width": 1.0, "width": 2.0}})
     assert set(resolve_termination_terms({"tilt": None, "time_out": {}})) == {"time_out"}  # None: off
 
     def tilt(s):
@@ -121,3 +118,10 @@ def test_the_env_logs_each_terms_share_of_the_finished_episodes_under_its_key():
     for i, (term, _) in enumerate(env.termination_terms.values()):
         ended = min(i % 3 + 1, 2)  # of the finished envs 0, 1 and 3, those among 0..i%3
         assert float(log[term.episode_key]) == pytest.approx(ended / 3), term.episode_key
+
+
+def test_the_old_obstacles_keys_of_the_lane_and_stall_set_their_terms():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    set_dotted(cfg, "obstacles.lane_half_width", 1.0)
+    set_dotted(cfg, "obstacles.stall_timeout_s", 3.0)
+    assert cfg.terminations.lane.half_width == 1.0 and cfg.terminations.stall.timeout_s == 3.0

@@ -107,6 +107,10 @@ class ObservationGroup:
             parts.append(x)
         return torch.clip(torch.cat(parts, dim=1), -self.clip, self.clip)
 
+    def term_scales(self) -> dict[str, float | list[float]]:
+        """Each term's scale: one number, or one per column (``commands``: vx, vy, yaw rate)."""
+        return {t: v.tolist() if isinstance(v, torch.Tensor) else v for t, v in self._scale.items()}
+
     def layout(self, s) -> list[tuple[str, int, int]]:
         """(term, start, end) column ranges of the group, for docs, export metadata and debugging."""
         out, start = [], 0

@@ -39,7 +39,7 @@ def evaluation_cfgs(args, configure=None):
         raise ValueError(f"--speed must be positive, got {args.speed}")
     check_episode_s(args.episode_s, env_cfg.sim.dt * env_cfg.control.decimation)
     env_cfg.obstacles.curriculum = False
-    env_cfg.obstacles.stall_timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as in every run before
+    env_cfg.terminations.stall.timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as always
     env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
     env_cfg.commands.ranges.lin_vel_x = [args.speed, args.speed]
     env_cfg.commands.resampling_time = args.episode_s + 1.0

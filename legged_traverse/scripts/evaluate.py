@@ -6,7 +6,7 @@ forward command of ``--speed`` m/s along the obstacle, no noise and no pushes, a
 of a highland) before it falls. Also reported: the mean displacement towards the goal line, as a fraction (the
 paper's "average displacement"), how many envs ended before the time-out (``fall_rate``: fell, or left the lane), and
 of those how many by a termination contact (e.g. the base on the floor) and how many by leaving the lane (going around
-the obstacle, ``obstacles.lane_half_width``), and the success rate per level (``by_level``: the obstacle's value, e.g.
+the obstacle, ``terminations.lane.half_width``), and the success rate per level (``by_level``: the value, e.g.
 the step height, with the rate and env count at it). Prints JSON (one line on stdout; the rest goes to stderr).
 
 ``--speed_sweep``: on open ground instead (the obstacle out of reach, no lane rule), every command of ``--speeds``

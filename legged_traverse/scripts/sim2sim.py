@@ -107,7 +107,7 @@ class Controller:
         values = {
             "base_ang_vel": d.qvel[3:6],
             "projected_gravity": gravity,
-            "commands": command * np.asarray(ob["commands_scale"]),
+            "commands": command * np.asarray(ob.get("commands_scale", 1.0)),  # exports before 2026-12-16: scaled here
             "dof_pos": d.qpos[qadr] - self.default,
             "dof_vel": d.qvel[dadr],
             "actions": self.actions,

@@ -20,7 +20,7 @@ from legged_traverse.tasks.protocols import ObstacleTask
 TERM_MEANINGS = {
     "base_ang_vel": "base angular velocity in the base (body) frame, rad/s: the IMU gyro",
     "projected_gravity": "unit gravity vector in the base frame ((0, 0, -1) standing level)",
-    "commands": "(v_x, v_y, yaw rate) command, each times commands_scale",
+    "commands": "(v_x, v_y, yaw rate) command, each times its scale (the term's scale has one per column)",
     "dof_pos": "joint angles minus default_joint_pos, in joint_names order, rad",
     "dof_vel": "joint velocities, rad/s",
     "actions": "the policy's previous output after clipping to clip_actions (before action_scale); zeros at start",
@@ -41,7 +41,7 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
     """Metadata of ``env``'s policy observation and control (JSON-serialisable)."""
     c = env.cfg
     group = env.obs_groups["policy"]
-    sc = c.normalization.obs_scales
+    scales = group.term_scales()
     meta = {
         "task_cfg": type(c).__name__,
         "robot_xml": os.path.relpath(c.asset.file, legged_traverse.ROOT_DIR),
@@ -59,8 +59,7 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
         "init_base_pos": list(c.init_state.pos),
         "floor_friction": float(c.terrain.friction),
         "observation": {
-            "terms": [{"name": t, "start": a, "end": b, "scale": group._scale[t]} for t, a, b in group.layout(env)],
-            "commands_scale": [sc.lin_vel, sc.lin_vel, sc.ang_vel],
+            "terms": [{"name": t, "start": a, "end": b, "scale": scales[t]} for t, a, b in group.layout(env)],
             "clip": float(c.normalization.clip_observations),
             "history_length": int(env.history_length),
         },
@@ -84,7 +83,8 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
         )
     if isinstance(env, ObstacleTask):
         meta["obstacles"] = obstacle_geometry(env)
-        meta["lane_half_width"] = float(c.obstacles.lane_half_width)  # sideways, before the goal line: failed
+        lane = c.terminations.lane  # sideways past half_width, before the goal line: failed (None: no lane rule)
+        meta["lane_half_width"] = None if lane is None else float(lane.half_width)
     return meta
 
 

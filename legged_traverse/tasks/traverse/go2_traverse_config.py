@@ -32,15 +32,9 @@ class Go2TraverseCfg(Go2FlatCfg):
         start_x = 1.2  # [m] front edge of the obstacle ahead of the spawn point
         curriculum = True
         travel_fraction_up = 0.5  # travelled > this x commanded distance -> harder, else easier
-        # [m] An episode ends, as a failure, if the base gets farther than this sideways from where it started before
-        # it passes the obstacle's goal line: each world holds one obstacle on open ground, and without a lane the
-        # teacher learned to walk around the highland, the tunnel and the crack. Narrower than each of them (less a
-        # robot's half width), wide enough to sidestep a barrier. docs/experiments/2026-12-13_lane_rule.md
-        lane_half_width = 0.75
-        # [s] > 0: an episode also ends, as a failure, when the robot, commanded to walk, has not got stall_progress
-        # further along x for this long before the goal line: a stop in front of an obstacle. 0 = off.
-        stall_timeout_s = 0.0
-        stall_progress = 0.1  # [m]
+        # [m] the stall clock (stall_time, which terminations.stall reads) restarts each time the base gets this much
+        # further along x
+        stall_progress = 0.1
 
         class penetrable:
             # The penetrable-wall stage (legged_traverse/terrain/penetrable_walls.py, docs/guides/curriculum.md): the
@@ -119,10 +113,18 @@ class Go2TraverseCfg(Go2FlatCfg):
 
     class terminations(Go2FlatCfg.terminations):
         class lane:
-            """Sideways past ``obstacles.lane_half_width`` before the goal line."""
+            # [m] An episode ends, as a failure, if the base gets farther than this sideways from where it started
+            # before it passes the obstacle's goal line: each world holds one obstacle on open ground, and without a
+            # lane the teacher learned to walk around the highland, the tunnel and the crack. Narrower than each of
+            # them (less a robot's half width), wide enough to sidestep a barrier.
+            # docs/experiments/2026-12-13_lane_rule.md
+            half_width = 0.75
 
         class stall:
-            """Standing still before the goal line (``obstacles.stall_timeout_s`` > 0)."""
+            # [s] > 0: an episode also ends, as a failure, when the robot, commanded to walk, has not got
+            # obstacles.stall_progress further along x for this long before the goal line: a stop in front of an
+            # obstacle. 0 = off.
+            timeout_s = 0.0
 
     class observations(Go2FlatCfg.observations):
         collision_domain = ["collision_domain"]  # h_t (privileged)
@@ -141,6 +143,9 @@ moved_key("rewards.goal_velocity_k_negative", "rewards.params.goal_velocity.k_ne
 moved_key("rewards.yaw_tracking_k", "rewards.params.yaw_tracking.k")
 moved_key("rewards.hip_guide_weight", "rewards.params.hip_position.guide_weight")
 moved_key("rewards.hip_natural_weight", "rewards.params.hip_position.natural_weight")
+# The lane and stall rules' thresholds, settings of the obstacles group before they became the terms' own.
+moved_key("obstacles.lane_half_width", "terminations.lane.half_width")
+moved_key("obstacles.stall_timeout_s", "terminations.stall.timeout_s")
 
 
 class Go2TraverseCfgPPO(Go2FlatCfgPPO):

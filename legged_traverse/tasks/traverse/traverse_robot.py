@@ -39,12 +39,14 @@ class LeggedTraverse(LeggedRobot):
         o = self.cfg.obstacles
         make_obstacles(o)  # unknown names / bad proportions / reversed ranges fail at start-up
         penetrable_settings(o)  # the penetrable-wall stage's types, ramp and radius
-        if not float(o.lane_half_width) > 0.0:
-            raise ValueError(f"obstacles.lane_half_width must be positive, got {o.lane_half_width}")
-        if float(o.stall_timeout_s) < 0.0 or (float(o.stall_timeout_s) > 0.0 and not float(o.stall_progress) > 0.0):
+        lane, stall = getattr(self.cfg.terminations, "lane", None), getattr(self.cfg.terminations, "stall", None)
+        if lane is not None and not float(lane.half_width) > 0.0:
+            raise ValueError(f"terminations.lane.half_width must be positive, got {lane.half_width}")
+        timeout = 0.0 if stall is None else float(stall.timeout_s)
+        if timeout < 0.0 or (timeout > 0.0 and not float(o.stall_progress) > 0.0):
             raise ValueError(
-                f"obstacles.stall_timeout_s must be >= 0 (0 = off) and, when on, stall_progress positive; got "
-                f"{o.stall_timeout_s} and {o.stall_progress}"
+                f"terminations.stall.timeout_s must be >= 0 (0 = off) and, when on, obstacles.stall_progress "
+                f"positive; got {timeout} and {o.stall_progress}"
             )
         if not float(self.cfg.asset.collision_force_threshold) >= 0.0:
             raise ValueError(
