@@ -273,35 +273,41 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
     setattr(node, leaf, value)
 
 
+_MISSING = object()
+
+
+def _pop_path(d: dict, path: str) -> Any:
+    """Remove and return the setting at the dotted ``path`` of the config dict ``d`` (``_MISSING`` if absent)."""
+    *groups, leaf = path.split(".")
+    node = d
+    for name in groups:
+        node = node.get(name) if isinstance(node, dict) else None
+    if not isinstance(node, dict) or leaf not in node:
+        return _MISSING
+    return node.pop(leaf)
+
+
+def _put_path(d: dict, path: str, value: Any) -> None:
+    """Set the dotted ``path`` of the config dict ``d`` to ``value``, making the groups on the way."""
+    *groups, leaf = path.split(".")
+    for name in groups:
+        d = d.setdefault(name, {})
+    d[leaf] = value
+
+
 def _moved_forward(d: dict) -> dict:
-    """``d`` (a config dict, changed in place) with every setting of :data:`MOVED_KEYS` put at its new paths."""
+    """``d`` (a config dict, changed in place) with every setting of :data:`MOVED_KEYS` put at its new paths.
+
+    An old switch of :data:`SWITCHED_KEYS` that was ``False`` turns its term group off (``None``).
+    """
     for old, new_paths in MOVED_KEYS.items():
-        *groups, leaf = old.split(".")
-        node = d
-        for name in groups:
-            node = node.get(name) if isinstance(node, dict) else None
-        if not isinstance(node, dict) or leaf not in node:
-            continue
-        value = node.pop(leaf)
-        for new in new_paths:
-            *new_groups, new_leaf = new.split(".")
-            target = d
-            for name in new_groups:
-                target = target.setdefault(name, {})
-            target[new_leaf] = value
+        value = _pop_path(d, old)
+        if value is not _MISSING:
+            for new in new_paths:
+                _put_path(d, new, value)
     for old, group in SWITCHED_KEYS.items():
-        *groups, leaf = old.split(".")
-        node = d
-        for name in groups:
-            node = node.get(name) if isinstance(node, dict) else None
-        if not isinstance(node, dict) or leaf not in node:
-            continue
-        if node.pop(leaf) is False:
-            *parents, name = group.split(".")
-            target = d
-            for p in parents:
-                target = target.setdefault(p, {})
-            target[name] = None
+        if _pop_path(d, old) is False:
+            _put_path(d, group, None)
     return d
 
 
