@@ -3,8 +3,8 @@
 Classes, not instances, are registered: every ``make_env`` / ``make_train_cfg`` builds a fresh config instance,
 so edits made by one caller (play.py shrinking num_envs, a test) never leak into another.
 
-The built-in tasks (:mod:`legged_traverse.tasks`) are imported, and so registered, on the first look-up by name;
-importing ``legged_traverse.tasks`` first does the same.
+The built-in tasks (:data:`legged_traverse.tasks.BUILTIN_TASKS`) are registered on the first look-up by name, beside
+the tasks registered before it: a task registered under a built-in name replaces the built-in, whether before or after.
 """
 
 from __future__ import annotations
@@ -38,7 +38,10 @@ class TaskRegistry:
     def _load_builtin(self) -> None:
         if not self._builtin_loaded:
             self._builtin_loaded = True
-            import legged_traverse.tasks  # noqa: F401  (each task package registers its tasks)
+            from legged_traverse.tasks import BUILTIN_TASKS
+
+            for name, classes in BUILTIN_TASKS.items():
+                self._tasks.setdefault(name, TaskSpec(*classes))  # a task registered before keeps its name
 
     def register(self, name: str, env_class: type, env_cfg_class: type, train_cfg_class: type) -> None:
         """Register (or replace) a task under ``name``.

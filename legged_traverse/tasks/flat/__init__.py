@@ -5,7 +5,6 @@ The env is :class:`~legged_traverse.envs.legged_robot.LeggedRobot`; its configs 
 """
 
 from legged_traverse.envs.legged_robot import LeggedRobot
-from legged_traverse.registry import task_registry
 from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg, Go2FlatCfgPPO
 
-task_registry.register("go2_flat", LeggedRobot, Go2FlatCfg, Go2FlatCfgPPO)
+TASKS = {"go2_flat": (LeggedRobot, Go2FlatCfg, Go2FlatCfgPPO)}

@@ -3,14 +3,13 @@
 The env (:mod:`.traverse_robot`), its reward, observation and termination terms (:mod:`.rewards`,
 :mod:`.observations`, :mod:`.terminations`), the collision domain and labels (:mod:`.collision`), the teacher's
 configs (:mod:`.go2_traverse_config`) and the student's (:mod:`.go2_traverse_student_config`). Importing the package
-registers the terms, the tasks ``go2_traverse`` and ``go2_traverse_student``, and Table II's ablations and baseline
+registers the terms; ``TASKS`` lists ``go2_traverse``, ``go2_traverse_student`` and Table II's ablations and baseline
 (:mod:`.go2_traverse_variants`, docs/guides/ablations.md).
 """
 
 import legged_traverse.tasks.traverse.observations  # noqa: F401  (registers the collision observation terms)
 import legged_traverse.tasks.traverse.rewards  # noqa: F401  (registers the Table III reward terms)
 import legged_traverse.tasks.traverse.terminations  # noqa: F401  (registers the lane and stall rules)
-from legged_traverse.registry import task_registry
 from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
 from legged_traverse.tasks.traverse.go2_traverse_student_config import Go2TraverseStudentCfg, Go2TraverseStudentCfgPPO
 from legged_traverse.tasks.traverse.go2_traverse_variants import (
@@ -24,16 +23,18 @@ from legged_traverse.tasks.traverse.go2_traverse_variants import (
 )
 from legged_traverse.tasks.traverse.traverse_robot import LeggedTraverse
 
-task_registry.register("go2_traverse", LeggedTraverse, Go2TraverseCfg, Go2TraverseCfgPPO)
-task_registry.register("go2_traverse_student", LeggedTraverse, Go2TraverseStudentCfg, Go2TraverseStudentCfgPPO)
-# Table II's ablations and baseline, and the student without the imagination model
-task_registry.register("go2_traverse_wo_rv", LeggedTraverse, Go2TraverseWoRvCfg, Go2TraverseWoRvCfgPPO)
-task_registry.register("go2_traverse_wo_col", LeggedTraverse, Go2TraverseCfg, Go2TraverseWoColCfgPPO)
-task_registry.register("go2_traverse_wo_ho", LeggedTraverse, Go2TraverseCfg, Go2TraverseWoHoCfgPPO)
-task_registry.register(
-    "go2_traverse_student_wo_ho", LeggedTraverse, Go2TraverseStudentCfg, Go2TraverseStudentWoHoCfgPPO
-)
-task_registry.register(
-    "go2_traverse_student_wo_imagination", LeggedTraverse, Go2TraverseStudentCfg, Go2TraverseStudentWoImaginationCfgPPO
-)
-task_registry.register("go2_traverse_baseline", LeggedTraverse, Go2TraverseCfg, Go2TraverseBaselineCfgPPO)
+TASKS = {
+    "go2_traverse": (LeggedTraverse, Go2TraverseCfg, Go2TraverseCfgPPO),
+    "go2_traverse_student": (LeggedTraverse, Go2TraverseStudentCfg, Go2TraverseStudentCfgPPO),
+    # Table II's ablations and baseline, and the student without the imagination model
+    "go2_traverse_wo_rv": (LeggedTraverse, Go2TraverseWoRvCfg, Go2TraverseWoRvCfgPPO),
+    "go2_traverse_wo_col": (LeggedTraverse, Go2TraverseCfg, Go2TraverseWoColCfgPPO),
+    "go2_traverse_wo_ho": (LeggedTraverse, Go2TraverseCfg, Go2TraverseWoHoCfgPPO),
+    "go2_traverse_student_wo_ho": (LeggedTraverse, Go2TraverseStudentCfg, Go2TraverseStudentWoHoCfgPPO),
+    "go2_traverse_student_wo_imagination": (
+        LeggedTraverse,
+        Go2TraverseStudentCfg,
+        Go2TraverseStudentWoImaginationCfgPPO,
+    ),
+    "go2_traverse_baseline": (LeggedTraverse, Go2TraverseCfg, Go2TraverseBaselineCfgPPO),
+}
