@@ -21,9 +21,9 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner
 from legged_traverse.sim.warp_init import CPU_NOTE
 from legged_traverse.utils.cli import USER_ERROR_CLASSES, one_line_errors
-from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import checkpoints, list_runs
 from rsl_ext.runners.on_policy_runner import CheckpointError
 

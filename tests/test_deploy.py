@@ -7,7 +7,7 @@ import inspect
 
 import torch
 
-from legged_traverse.utils.deploy import onnx_module
+from legged_traverse.eval.export import onnx_module
 from rsl_ext.models.student import StudentModel
 from rsl_ext.models.teacher import TeacherModel
 

@@ -272,7 +272,7 @@ def test_a_fall_is_judged_against_the_whole_episode():
 
 
 def test_a_resumed_run_keeps_its_curriculum(tmp_path):
-    from legged_traverse.utils.runner_factory import make_runner
+    from legged_traverse.runner_factory import make_runner
 
     def env_and_runner(n):
         cfg, train_cfg = task_registry.make_cfgs("go2_traverse")

@@ -13,11 +13,11 @@ import warp as wp
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner
 from legged_traverse.sim import scene as scene_module
 from legged_traverse.sim.scene import OBSTACLE_BODY, build_scene
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.utils.cli import seed_everything
-from legged_traverse.utils.runner_factory import make_runner
 
 
 def traverse_scene():

@@ -15,9 +15,9 @@ import torch
 
 from legged_traverse.envs.rewards import resolve_reward_terms
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner
 from legged_traverse.utils.cli import seed_everything
 from legged_traverse.utils.config import class_to_dict
-from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import checkpoints
 from rsl_ext.runners import LeggedOnPolicyRunner, StudentRunner
 from tests.test_student import student_cfg

@@ -11,5 +11,7 @@
 - :mod:`.table2`: Table II's rows, markdown beside the paper's numbers, CSV and bar chart;
 - :mod:`.estimator_metrics`, :mod:`.estimator_accuracy`: precision / recall / F1 of the collision estimate;
 - :mod:`.latent`, :mod:`.tsne`: the teacher's p_t and the student's imagined p̂_t, and their t-SNE (Fig. 6);
-- :mod:`.report_files`: writing CSV files and figures.
+- :mod:`.report_files`: writing CSV files and figures;
+- :mod:`.export`: what play writes beside the exported policy (``policy.json``: joints, gains, observation layout,
+  episode rules, obstacle geometry) for a controller outside this framework.
 """

@@ -7,9 +7,9 @@ import sys
 
 import legged_traverse
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner
 from legged_traverse.tasks.protocols import ObstacleTaskCfg
 from legged_traverse.utils.cli import apply_overrides, default_device, seed_everything
-from legged_traverse.utils.runner_factory import make_runner
 from legged_traverse.utils.runs import resolve_checkpoint
 from legged_traverse.utils.trained_physics import apply_trained_control
 

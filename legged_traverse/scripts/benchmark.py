@@ -25,11 +25,11 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.tasks.protocols import CollisionTask
 from legged_traverse.utils.cli import default_device, one_line_errors, seed_everything
-from legged_traverse.utils.runner_factory import make_runner
 
 
 def _sync(device: str) -> None:

@@ -11,11 +11,11 @@ import json
 import os
 
 import legged_traverse.tasks  # noqa: F401
+from legged_traverse.eval.export import onnx_module, policy_metadata
 from legged_traverse.eval.loading import configure_for_play, load_env_and_runner, logs_root
 from legged_traverse.eval.rollout import rollout
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, base_parser, one_line_errors
-from legged_traverse.utils.deploy import onnx_module, policy_metadata
 from legged_traverse.utils.io import save_yaml_or_json
 
 

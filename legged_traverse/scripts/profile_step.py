@@ -28,10 +28,10 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner
 from legged_traverse.tasks.traverse import collision
 from legged_traverse.utils.cli import default_device, one_line_errors, seed_everything
 from legged_traverse.utils.host_syncs import count_host_syncs
-from legged_traverse.utils.runner_factory import make_runner
 
 # (owner attribute path relative to the env, method, section name); owners missing on a task are skipped.
 ENV_SECTIONS = (

@@ -10,14 +10,14 @@ import json
 import os
 
 import legged_traverse
-import legged_traverse.tasks  # noqa: F401  (registers the built-in tasks)
+import legged_traverse.tasks  # noqa: F401  (the built-in tasks' terms)
 from legged_traverse.envs.base_config import RESOURCES_DIR
 from legged_traverse.registry import task_registry
+from legged_traverse.runner_factory import make_runner, runner_class
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything
 from legged_traverse.utils.config import class_to_dict, differences
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
-from legged_traverse.utils.runner_factory import make_runner, runner_class
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
 from legged_traverse.utils.trained_physics import apply_trained_control
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file

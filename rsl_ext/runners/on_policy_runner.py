@@ -122,7 +122,7 @@ class LeggedRunnerMixin:
     start) and hold the whole training state (algorithm, curriculum, random generators, the logger's totals); the
     torchrun set-up also works on CPU ranks (gloo); the wall-clock limit is optional.
 
-    ``time_limit_s`` (set by :func:`~legged_traverse.utils.runner_factory.make_runner` from ``--time_limit``): once an
+    ``time_limit_s`` (set by :func:`~legged_traverse.runner_factory.make_runner` from ``--time_limit``): once an
     iteration ends past the limit, the run saves that iteration's checkpoint and returns, as if it had reached
     ``max_iterations``; on a lent or pre-emptible machine a chunk of training then always ends with a fresh checkpoint.
     Under torchrun rank 0's clock decides, so every rank stops after the same iteration.
