@@ -178,9 +178,9 @@ class LeggedRobot(VecEnv):
         self.extras: dict = {}
         for name, nominal in events.nominal_draws(n, a, dev).items():  # dr_friction, ...: the privileged group
             setattr(self, name, nominal)
-        self.events = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
-        self.reset_events = [e for e in self.events if e.mode == "reset"]
-        self.interval_events = [e for e in self.events if e.mode == "interval"]
+        self.event_terms = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
+        self.reset_events = [e for e in self.event_terms if e.mode == "reset"]
+        self.interval_events = [e for e in self.event_terms if e.mode == "interval"]
         self.event_countdown = {e.name: z(n, dtype=torch.long) for e in self.interval_events}  # drawn at reset
         # drawn at construction too, not only at the first reset, as the env always has: a seed gives the same worlds
         self._run_reset_events(torch.ones(n, dtype=torch.bool, device=dev))
