@@ -13,6 +13,7 @@ import os
 import torch
 
 import legged_traverse
+from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED
 from legged_traverse.eval.obstacle_ranges import RANGES
 from legged_traverse.utils.cli import base_parser, default_device
 
@@ -34,8 +35,8 @@ def analysis_parser(description: str) -> argparse.ArgumentParser:
         default=None,
         help="run folders or shipped policy names (default: go2_traverse_teacher go2_traverse_student)",
     )
-    p.add_argument("--episode_s", type=float, default=10.0, help="seconds of the one episode per robot")
-    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
+    p.add_argument("--episode_s", type=float, default=EVAL_EPISODE_S, help="seconds of the one episode per robot")
+    p.add_argument("--speed", type=float, default=EVAL_SPEED, help="commanded forward speed [m/s]")
     p.add_argument("--ranges", choices=RANGES, default="test", help="obstacle ranges of Table I")
     p.add_argument(
         "--out_dir",

@@ -13,9 +13,12 @@ from legged_traverse.utils.cli import apply_overrides, default_device, seed_ever
 from legged_traverse.utils.runs import resolve_checkpoint
 from legged_traverse.utils.trained_physics import apply_trained_control
 
+EVAL_SPEED = 0.8  # [m/s] the forward command of evaluate and Table II (heading 0, no sideways command)
+EVAL_EPISODE_S = 10.0  # [s] one episode per env (the paper's Table II: 10 s)
+
 
 def configure_for_play(env_cfg) -> None:
-    """Evaluation settings: no sensor noise, no pushes, nominal physics."""
+    """Play and evaluation settings: no sensor noise, no pushes (the reset events, e.g. friction draws, stay on)."""
     env_cfg.noise.add_noise = False
     env_cfg.events.push = None
 
@@ -38,15 +41,24 @@ def evaluation_cfgs(args, configure=None):
     if args.speed <= 0.0:
         raise ValueError(f"--speed must be positive, got {args.speed}")
     check_episode_s(args.episode_s, env_cfg.sim.dt * env_cfg.control.decimation)
-    env_cfg.obstacles.curriculum = False
-    env_cfg.terminations.stall.timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as always
-    env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
-    env_cfg.commands.ranges.lin_vel_x = [args.speed, args.speed]
-    env_cfg.commands.resampling_time = args.episode_s + 1.0
-    env_cfg.env.episode_length_s = args.episode_s
+    evaluation_settings(env_cfg, args.speed, args.episode_s)
     if configure is not None:
         configure(env_cfg)
     return env_cfg, train_cfg
+
+
+def evaluation_settings(env_cfg, speed: float, episode_s: float) -> None:
+    """Edit an obstacle task's ``env_cfg`` (after :func:`configure_for_play`) into one evaluation episode per env.
+
+    No curriculum, levels uniform over the whole range, no stall rule, a held forward command of ``speed`` [m/s] and
+    episodes of ``episode_s`` [s]. The export states the same settings in ``policy.json``'s ``evaluation`` block.
+    """
+    env_cfg.obstacles.curriculum = False
+    env_cfg.terminations.stall.timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as always
+    env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
+    env_cfg.commands.ranges.lin_vel_x = [speed, speed]
+    env_cfg.commands.resampling_time = episode_s + 1.0
+    env_cfg.env.episode_length_s = episode_s
 
 
 def check_episode_s(episode_s: float, policy_dt: float) -> None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 
 import legged_traverse.tasks  # noqa: F401
-from legged_traverse.eval.loading import load_env_and_policy
+from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED, load_env_and_policy
 from legged_traverse.eval.obstacle_ranges import evaluate_success
 from legged_traverse.eval.speed import DEFAULT_SPEEDS, parse_speeds, speed_sweep, sweep_cfgs
 from legged_traverse.utils.cli import base_parser, one_line_errors
@@ -59,8 +59,8 @@ def main(argv: list[str] | None = None) -> dict:
     """
     p = base_parser("Success rate per obstacle type, or with --speed_sweep commanded vs achieved speed.")
     p.add_argument("--ranges", choices=("train", "test"), default="train")
-    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
-    p.add_argument("--episode_s", type=float, default=10.0)
+    p.add_argument("--speed", type=float, default=EVAL_SPEED, help="commanded forward speed [m/s]")
+    p.add_argument("--episode_s", type=float, default=EVAL_EPISODE_S)
     p.add_argument("--speed_sweep", action="store_true", help="commanded vs achieved forward speed on open ground")
     p.add_argument("--speeds", default=None, help="with --speed_sweep: commands [m/s], e.g. 0.2,0.5")
     p.add_argument("--settle_s", type=float, default=2.0, help="with --speed_sweep: seconds before measuring")

@@ -20,7 +20,7 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.episodes import FirstEpisodes
-from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED, evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.utils.cli import base_parser, one_line_errors
@@ -84,8 +84,8 @@ def main(argv: list[str] | None = None) -> None:
     p = base_parser("What a policy does at one obstacle type and value.")
     p.add_argument("--obstacle", required=True, help="obstacle type, e.g. highland")
     p.add_argument("--value", type=float, required=True, help="its difficulty value, e.g. the step height [m]")
-    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
-    p.add_argument("--episode_s", type=float, default=10.0)
+    p.add_argument("--speed", type=float, default=EVAL_SPEED, help="commanded forward speed [m/s]")
+    p.add_argument("--episode_s", type=float, default=EVAL_EPISODE_S)
     p.add_argument("--every_s", type=float, default=0.5, help="seconds between printed rows")
     p.set_defaults(task="go2_traverse", num_envs=16)
     args = p.parse_args(argv)
