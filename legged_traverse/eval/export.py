@@ -1,8 +1,12 @@
-"""Deployment metadata written next to an exported policy.
+"""Deployment metadata written next to an exported policy: ``policy.json``, the contract of how the policy is run.
 
-Everything a controller outside this framework needs (joint order, default pose, PD gains, action scale, control
-rate, observation layout and scales, recurrent state), plus the obstacle geometry of the test ranges for the
-sim-to-sim check.
+Everything a controller outside this framework needs (joint order, default pose, the PD law, solver settings, control
+rate, observation layout and scales, the ONNX inputs and outputs and the recurrent state, the order of one control
+step) and every rule an episode is judged by (falls, goal, lane), plus, for obstacle tasks, the obstacle geometry of
+every test level and Table II's evaluation protocol (``legged_traverse/eval/export_rules.py``). A deploy loop written
+from this file alone scores what ``sim2sim`` scores (``tests/test_deploy_contract.py``, ``docs/guides/deploy.md``).
+
+``schema_version`` 2 added the explicit rules; files without it (schema 1) are still read by ``sim2sim``.
 """
 
 from __future__ import annotations
@@ -13,8 +17,18 @@ import os
 import torch
 
 import legged_traverse
+from legged_traverse.eval.export_rules import (
+    AUTHORITY,
+    CONTROL_STEP,
+    episode_rules,
+    evaluation_protocol,
+    obstacle_geometry,
+    scene_rules,
+)
 from legged_traverse.sim.actuators import torque_limits
 from legged_traverse.tasks.protocols import ObstacleTask
+
+SCHEMA_VERSION = 2  # 1: no schema_version key (exports before the explicit rules)
 
 # What each policy observation term is, in words a deploy loop written from policy.json alone needs.
 TERM_MEANINGS = {
@@ -24,6 +38,18 @@ TERM_MEANINGS = {
     "dof_pos": "joint angles minus default_joint_pos, in joint_names order, rad",
     "dof_vel": "joint velocities, rad/s",
     "actions": "the policy's previous output after clipping to clip_actions (before action_scale); zeros at start",
+}
+
+# What each ONNX input or output is, and what it starts as or feeds (inputs and outputs are read from the file).
+ONNX_MEANINGS = {
+    "obs": "this control step's observation (observation.terms), float32",
+    "history_in": "the last history_length observations before this step, oldest first; at the start history_length "
+    "copies of the first observation",
+    "h_in": "the GRU's hidden state; zeros at the start",
+    "actions": "joint actions in joint_names order: clip to +-clip_actions, then q_target = default_joint_pos + "
+    "action_scale * actions; the clipped actions are the next observation's actions term",
+    "history_out": "history_in of the next control step",
+    "h_out": "h_in of the next control step",
 }
 
 
@@ -37,12 +63,14 @@ def onnx_module(policy) -> torch.nn.Module:
     return policy.as_onnx()
 
 
-def policy_metadata(env, export_inputs: list[str]) -> dict:
-    """Metadata of ``env``'s policy observation and control (JSON-serialisable)."""
+def policy_metadata(env, export_inputs: list[str], onnx_path: str | None = None) -> dict:
+    """``policy.json`` of ``env``'s policy (JSON-serialisable); with ``onnx_path``, its inputs and outputs too."""
     c = env.cfg
     group = env.obs_groups["policy"]
     scales = group.term_scales()
     meta = {
+        "schema_version": SCHEMA_VERSION,
+        "authority": AUTHORITY,
         "task_cfg": type(c).__name__,
         "robot_xml": os.path.relpath(c.asset.file, legged_traverse.ROOT_DIR),
         "joint_names": list(env.joint_names),
@@ -57,7 +85,13 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
         "decimation": int(c.control.decimation),
         "control_hz": 1.0 / env.policy_dt,
         "init_base_pos": list(c.init_state.pos),
+        "init_base_quat": list(c.init_state.rot),
+        "start": "deploy and sim2sim start: the base at init_base_pos with orientation init_base_quat (w, x, y, z; "
+        "facing +x), the joints at default_joint_pos, every velocity zero, ctrl = default_joint_pos; the first "
+        "observation is taken at this state, before any physics step (the evaluation's randomised start: "
+        "evaluation.start)",
         "floor_friction": float(c.terrain.friction),
+        "scene": scene_rules(env),
         "observation": {
             "terms": [{"name": t, "start": a, "end": b, "scale": scales[t]} for t, a, b in group.layout(env)],
             "clip": float(c.normalization.clip_observations),
@@ -69,10 +103,17 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
             "lin_vel_x_range": list(c.commands.ranges.lin_vel_x),
             "heading_law": "yaw_rate = clip(heading_stiffness * wrap_to_pi(heading - yaw), *ang_vel_yaw_limits); "
             "heading 0 = the course's +x, the direction the robot starts facing",
+            "yaw": "the base's heading [rad] from its quaternion (w, x, y, z) = qpos[3:7]: "
+            "atan2(2 (w z + x y), w^2 + x^2 - y^2 - z^2)",
+            "when": "every control step, from the state the observation is built from (the yaw rate is never held)",
+            "test": "evaluation.command (Table II's); lin_vel_x_range is the training range",
         },
         "inputs": export_inputs,
+        "control_step": CONTROL_STEP,
         "episode": episode_rules(env),
     }
+    if onnx_path is not None:
+        meta["onnx"] = onnx_io(onnx_path)
     terms = meta["observation"]["terms"]
     meta["observation"]["meanings"] = {t["name"]: TERM_MEANINGS.get(t["name"], "") for t in terms}
     if int(env.history_length):
@@ -85,7 +126,34 @@ def policy_metadata(env, export_inputs: list[str]) -> dict:
         meta["obstacles"] = obstacle_geometry(env)
         lane = c.terminations.lane  # sideways past half_width, before the goal line: failed (None: no lane rule)
         meta["lane_half_width"] = None if lane is None else float(lane.half_width)
+        meta["evaluation"] = evaluation_protocol(env)
     return meta
+
+
+def onnx_io(path: str) -> dict:
+    """The inputs and outputs of the ONNX file at ``path``: name, shape, and what each starts as or feeds."""
+    import onnx
+
+    graph = onnx.load(path, load_external_data=False).graph
+
+    def tensors(values) -> list[dict]:
+        return [
+            {
+                "name": v.name,
+                "shape": [
+                    d.dim_value if d.HasField("dim_value") else d.dim_param for d in v.type.tensor_type.shape.dim
+                ],
+                "dtype": onnx.helper.tensor_dtype_to_np_dtype(v.type.tensor_type.elem_type).name,
+                "meaning": ONNX_MEANINGS.get(v.name, ""),
+            }
+            for v in values
+        ]
+
+    return {
+        "inputs": tensors(graph.input),
+        "outputs": tensors(graph.output),
+        "run": "one onnxruntime run per control step, batch 1; the actions are the policy's mean (no sampling)",
+    }
 
 
 def pd_law(env) -> dict:
@@ -95,7 +163,13 @@ def pd_law(env) -> dict:
         "formula": "tau = clip(kp * (q_target - q) - kd * qd, -torque_limits, torque_limits), "
         "q_target = default_joint_pos + action_scale * action, held over decimation physics steps",
         "clamp_targets_to_joint_range": bool(c.clamp_targets_to_joint_range),
+        "clamp": "true: q_target is first clipped to its joint's range (robot_xml's joint range, which its position "
+        "actuators' ctrlrange repeats); false: q_target is not clipped, only the torque is. Run the policy with the "
+        "value it was trained with, whatever robot_xml's own comments or defaults say",
         "torque_limits": torque_limits(env.scene.model).tolist(),
+        "mujoco": "on every position actuator of robot_xml: gainprm[0] = kp, biasprm[0:3] = (0, -kp, -kd), "
+        "ctrllimited = clamp_targets_to_joint_range, forcerange = +-torque_limits (robot_xml's); ctrl = q_target. "
+        "MuJoCo then applies the formula at every physics step",
     }
 
 
@@ -108,38 +182,5 @@ def solver_settings(env) -> dict:
         "ls_iterations": int(o.ls_iterations),
         "cone": "pyramidal" if int(o.cone) == 0 else "elliptic",
         "integrator": ["Euler", "RK4", "implicit", "implicitfast"][int(o.integrator)],
+        "others": "every other option as robot_xml's <option> sets it (e.g. eulerdamp disabled)",
     }
-
-
-def episode_rules(env) -> dict:
-    """How training episodes start and end (what a deploy test should reproduce)."""
-    c = env.cfg
-    tilt = c.terminations.tilt  # the tilt termination's parameters (None: off)
-    rules = {
-        "fall_contacts_on": list(c.asset.terminate_after_contacts_on),
-        "contact_force_threshold": float(c.asset.contact_force_threshold),
-        "fall_tilt": "off" if tilt is None else f"projected_gravity z > {float(tilt.max_gravity_z)}",
-        "length_s": float(env.max_episode_length_s),
-        "start_dof_pos": f"default_joint_pos * U{list(c.init_state.dof_pos_reset_scale)} per joint",
-        "start_base_velocity": f"U(-{c.init_state.base_vel_reset}, {c.init_state.base_vel_reset}) per axis (lin, ang)",
-    }
-    if isinstance(env, ObstacleTask):
-        rules["lane"] = "ends as a failure when the base is more than lane_half_width sideways before the goal line"
-    return rules
-
-
-def obstacle_geometry(env) -> dict:
-    """Boxes of every obstacle type at the easy and hard ends of its test range (course frame, metres)."""
-    start = float(env.cfg.obstacles.start_x)
-    out = {}
-    for obstacle in env.course.obstacles:
-        levels = {}
-        for label, value in zip(("easy", "hard"), obstacle.test_range, strict=True):
-            side = torch.ones(1)
-            centers, halves = obstacle.boxes(torch.tensor([float(value)]), side, start)
-            levels[label] = {
-                "value": float(value),
-                "boxes": [[c.tolist(), h.tolist()] for c, h in zip(centers[0], halves[0], strict=True)],
-            }
-        out[obstacle.name] = {"goal_x": obstacle.goal_x(start), "measures": obstacle.measures, "levels": levels}
-    return out

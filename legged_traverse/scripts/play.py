@@ -42,7 +42,8 @@ def play(args) -> dict:
     runner.export_policy_to_jit(export_dir, "policy.pt")
     runner.export_policy_to_onnx(export_dir, "policy.onnx")
     inputs = list(getattr(onnx_module(policy), "input_names", ["obs"]))
-    save_yaml_or_json(policy_metadata(env, inputs), os.path.join(export_dir, "policy.json"))
+    meta = policy_metadata(env, inputs, onnx_path=os.path.join(export_dir, "policy.onnx"))
+    save_yaml_or_json(meta, os.path.join(export_dir, "policy.json"))
     print(f"exported TorchScript and ONNX policies (+ policy.json) to {export_dir}")
 
     recorder = None
