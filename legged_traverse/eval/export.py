@@ -32,8 +32,10 @@ SCHEMA_VERSION = 2  # 1: no schema_version key (exports before the explicit rule
 
 # What each policy observation term is, in words a deploy loop written from policy.json alone needs.
 TERM_MEANINGS = {
-    "base_ang_vel": "base angular velocity in the base (body) frame, rad/s: the IMU gyro",
-    "projected_gravity": "unit gravity vector in the base frame ((0, 0, -1) standing level)",
+    "base_ang_vel": "base angular velocity in the base (body) frame, rad/s: the IMU gyro (MuJoCo: the free joint's "
+    "qvel[3:6])",
+    "projected_gravity": "unit gravity vector in the base frame ((0, 0, -1) standing level): (0, 0, -1) rotated by the "
+    "inverse of the base quaternion (w, x, y, z) = (2 (w y - x z), -2 (w x + y z), 2 (x^2 + y^2) - 1)",
     "commands": "(v_x, v_y, yaw rate) command, each times its scale (the term's scale has one per column)",
     "dof_pos": "joint angles minus default_joint_pos, in joint_names order, rad",
     "dof_vel": "joint velocities, rad/s",
