@@ -2,11 +2,15 @@
 
 ``python -m legged_traverse.scripts.sim2sim --policy logs/go2_traverse_student/exported/policy.onnx``
 
-Reads ``policy.json`` beside the ONNX file (joint order, default pose, PD gains, observation layout, and the
-obstacle geometry of the test ranges), builds the Go2 scene with ``mujoco.MjSpec``, runs the policy with
+Reads ``policy.json`` beside the ONNX file (joint order, default pose, the PD law, observation layout, the obstacle
+geometry of the test levels and the episode rules), builds the Go2 scene with ``mujoco.MjSpec``, runs the policy with
 onnxruntime at the control rate and prints, per obstacle (or on flat ground with ``--obstacle none``), whether the
-robot got through. This is the path a user takes towards a real Go2: everything the controller needs is in the two
-exported files.
+robot got through. It judges an episode by ``policy.json``'s rules, as the evaluation does: a fall is the base on
+the floor (a contact sensor, net force above the threshold) or a tilt past the limit, checked after every control
+step; a pass is the base reaching the goal line before a fall or a lane exit. This is the path a user takes towards a
+real Go2: everything the controller needs is in the two exported files (``docs/guides/deploy.md``). Files without a
+``schema_version`` (older exports) are read with the rules of their day's project: the base on the floor above
+``contact_force_threshold``, a 60 degree tilt.
 """
 
 from __future__ import annotations
@@ -21,11 +25,31 @@ import mujoco
 import numpy as np
 
 from legged_traverse.sim.actuators import apply_pd_law
+from legged_traverse.sim.scene import FLOOR_GEOM, add_contact_sensor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+LEGACY_TILT_GRAVITY_Z = -0.5  # schema-1 files without "fall_tilt": the 60 degree tilt of their day
 
 
-def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
+def fall_rule(meta: dict) -> tuple[list[str], float, float | None]:
+    """The fall rule of ``policy.json``: (bodies whose floor contact is a fall, force threshold [N], tilt limit).
+
+    The tilt limit is projected gravity's z above which the base counts as fallen (None: no tilt rule). Schema-1
+    files give the bodies as substrings of body names (``fall_contacts_on``) and the tilt as a sentence.
+    """
+    episode = meta.get("episode", {})
+    fall = episode.get("fall")
+    if fall is not None:
+        contact, tilt = fall.get("floor_contact"), fall.get("tilt")
+        bodies = contact["bodies"] if contact else []
+        threshold = float(contact["above_N"]) if contact else math.inf
+        return bodies, threshold, None if tilt is None else float(tilt["projected_gravity_z_above"])
+    tilt = episode.get("fall_tilt", f"projected_gravity z > {LEGACY_TILT_GRAVITY_Z}")
+    limit = None if tilt == "off" else float(tilt.rsplit(">", 1)[1])
+    return list(episode.get("fall_contacts_on", [])), float(episode.get("contact_force_threshold", 1.0)), limit
+
+
+def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray, list[int]]:
     """Build robot + floor + static obstacle boxes, with the PD law and solver settings from the metadata.
 
     Args:
@@ -33,18 +57,28 @@ def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np
         boxes: ``(center, half_size)`` pairs of the obstacle boxes.
 
     Returns:
-        The model, and the qpos and qvel indices of the policy's joints (in the policy's order).
+        The model, the qpos and qvel indices of the policy's joints (in the policy's order), and the ``sensordata``
+        index of each fall body's floor-contact sensor (its [found, fx, fy, fz]).
 
     Raises:
         ValueError: The model's actuated joints are not in the policy's joint order.
     """
     spec = mujoco.MjSpec.from_file(os.path.join(ROOT, meta["robot_xml"]))
     spec.option.timestep = meta["sim_dt"]
+    scene = meta.get("scene", {})
     floor = spec.worldbody.add_geom()
-    floor.type, floor.size, floor.friction[0] = mujoco.mjtGeom.mjGEOM_PLANE, [0.0, 0.0, 0.05], meta["floor_friction"]
+    floor.name, floor.type, floor.size = FLOOR_GEOM, mujoco.mjtGeom.mjGEOM_PLANE, [0.0, 0.0, 0.05]
+    set_contact_properties(floor, scene.get("floor"))
+    floor.friction[0] = meta["floor_friction"]
     for center, half in boxes:
         g = spec.worldbody.add_geom()
         g.type, g.pos, g.size = mujoco.mjtGeom.mjGEOM_BOX, center, half
+        set_contact_properties(g, scene.get("obstacle_box"))
+    named, _, _ = fall_rule(meta)
+    exact = "fall" in meta.get("episode", {})  # schema 1 names substrings of body names
+    bodies = [b.name for b in spec.bodies if b.name in named or (not exact and any(n in b.name for n in named))]
+    for body in bodies:
+        add_contact_sensor(spec, f"fall_contact_{body}", body, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
     m = spec.compile()
     order = [m.actuator_trnid[i, 0] for i in range(m.nu)]
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in order]
@@ -56,7 +90,15 @@ def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np
     solver = meta.get("solver")
     if solver:
         m.opt.iterations, m.opt.ls_iterations = solver["iterations"], solver["ls_iterations"]
-    return m, m.jnt_qposadr[order], m.jnt_dofadr[order]
+    sensors = [int(m.sensor_adr[m.sensor(f"fall_contact_{b}").id]) for b in bodies]
+    return m, m.jnt_qposadr[order], m.jnt_dofadr[order], sensors
+
+
+def set_contact_properties(geom, props: dict | None) -> None:
+    """Give ``geom`` the friction, condim and collision bits of ``policy.json``'s scene entry (None: MuJoCo's)."""
+    if props:
+        geom.friction = props["friction"]
+        geom.condim, geom.contype, geom.conaffinity = props["condim"], props["contype"], props["conaffinity"]
 
 
 class Controller:
@@ -135,7 +177,9 @@ class Controller:
 def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: float, seconds: float) -> dict:
     """Run one episode of the exported policy in plain MuJoCo, walking forward at ``speed`` holding heading 0.
 
-    The episode ends at ``seconds``, at a fall (non-finite state or a tilt past 60 degrees) or on leaving the lane.
+    The robot starts at rest in the default pose. After every control step the episode ends at a fall (non-finite
+    state, a fall body on the floor, a tilt past the limit: :func:`fall_rule`) or on leaving the lane before the goal
+    line; otherwise it runs ``seconds``. It passes when the base reaches ``goal_x`` on a step before that end.
 
     Args:
         onnx_path: The exported ``policy.onnx``.
@@ -146,41 +190,94 @@ def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: f
         seconds: Episode length [s].
 
     Returns:
-        ``passed``, ``max_x``, ``goal_x``, ``fell`` and ``left_lane``.
+        ``passed``, ``max_x``, ``goal_x``, ``fell`` (with ``fell_by``: ``"contact"``, ``"tilt"`` or ``"nonfinite"``),
+        ``left_lane``, ``steps`` (control steps run) and ``base_pos_per_s`` (the base position after each whole
+        second, while the episode lasted).
     """
-    m, qadr, dadr = build_model(meta, boxes)
+    m, qadr, dadr, sensors = build_model(meta, boxes)
+    _, threshold, tilt_limit = fall_rule(meta)
     d = mujoco.MjData(m)
     d.qpos[0:3] = meta["init_base_pos"]
-    d.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+    d.qpos[3:7] = meta.get("init_base_quat", [1.0, 0.0, 0.0, 0.0])
     d.qpos[qadr] = meta["default_joint_pos"]
     d.ctrl[:] = meta["default_joint_pos"]
     ctl = Controller(onnx_path, meta)
     cmd = meta["commands"]
-    max_x, fell, left_lane = float(d.qpos[0]), False, False
+    max_x, passed, fell_by, left_lane, trace = float(d.qpos[0]), False, None, False, []
     lane = meta.get("lane_half_width")  # policy.json files exported before the lane rule have none
     y0 = float(d.qpos[1])
-    for _ in range(int(seconds * meta["control_hz"])):
+    hz, steps = round(meta["control_hz"]), int(seconds * meta["control_hz"])
+    for step in range(1, steps + 1):
         w, x, y, z = d.qpos[3:7]
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        yaw = math.atan2(2 * (w * z + x * y), w * w + x * x - y * y - z * z)
         wz = float(np.clip(cmd["heading_stiffness"] * math.remainder(-yaw, 2 * math.pi), *cmd["ang_vel_yaw_limits"]))
         a = ctl.act(ctl.observe(d, qadr, dadr, np.array([speed, 0.0, wz])))
         d.ctrl[:] = ctl.default + meta["action_scale"] * a
         for _ in range(meta["decimation"]):
             mujoco.mj_step(m, d)
-        if not np.isfinite(d.qpos).all() or 1 - 2 * (x * x + y * y) < 0.5:  # tilted past 60 degrees
-            fell = True
+        fell_by = fall_of(d, sensors, threshold, tilt_limit)
+        if fell_by:
             break
         if lane is not None and d.qpos[0] < goal_x and abs(float(d.qpos[1]) - y0) > lane:  # went around it
             left_lane = True
             break
         max_x = max(max_x, float(d.qpos[0]))
+        passed |= float(d.qpos[0]) >= goal_x
+        if step % hz == 0:
+            trace.append([float(v) for v in d.qpos[0:3]])
     return {
-        "passed": (not fell) and (not left_lane) and max_x >= goal_x,
+        "passed": passed,
         "max_x": round(max_x, 3),
         "goal_x": round(goal_x, 3),
-        "fell": fell,
+        "fell": fell_by is not None,
+        "fell_by": fell_by,
         "left_lane": left_lane,
+        "steps": step if steps else 0,
+        "base_pos_per_s": trace,
     }
+
+
+def fall_of(d: mujoco.MjData, sensors: list[int], threshold: float, tilt_limit: float | None) -> str | None:
+    """Why the state in ``d`` is a fall (``"nonfinite"``, ``"contact"``, ``"tilt"``), or None."""
+    if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        return "nonfinite"
+    if any(np.linalg.norm(d.sensordata[a + 1 : a + 4]) > threshold for a in sensors):
+        return "contact"
+    _, x, y, _ = d.qpos[3:7]
+    if tilt_limit is not None and 2.0 * (x * x + y * y) - 1.0 > tilt_limit:  # projected gravity's z
+        return "tilt"
+    return None
+
+
+def obstacle_cases(meta: dict, obstacle: str, level: str, side: str) -> dict:
+    """``{name: (boxes, goal_x)}`` of ``--obstacle`` at ``--level`` (easy, hard, or a test level's index) and side.
+
+    Raises:
+        ValueError: an unknown obstacle or level, a side for a file without sided levels, or no geometry at all.
+    """
+    obstacles = meta.get("obstacles", {})
+    if obstacle not in obstacles and obstacle != "all":
+        raise ValueError(f"unknown obstacle {obstacle!r}; this policy.json has {sorted(obstacles)} (or 'none')")
+    if not obstacles:
+        raise ValueError("this policy.json has no obstacle geometry: use --obstacle none")
+    names = list(obstacles) if obstacle == "all" else [obstacle]
+    cases = {}
+    for name in names:
+        o = obstacles[name]
+        if level in ("easy", "hard") and side == "left":
+            cases[name] = (o["levels"][level]["boxes"], o["goal_x"])
+            continue
+        levels = o.get("test_levels")
+        if levels is None:
+            raise ValueError(f"--level {level} --side {side}: this policy.json (schema 1) has only easy and hard, left")
+        k = {"easy": 0, "hard": len(levels) - 1}.get(level)
+        if k is None:
+            if not level.isdigit() or int(level) >= len(levels):
+                raise ValueError(f"--level must be easy, hard or a test level in 0..{len(levels) - 1}, got {level!r}")
+            k = int(level)
+        boxes = levels[k].get("boxes_right", levels[k]["boxes"]) if side == "right" else levels[k]["boxes"]
+        cases[name] = (boxes, o["goal_x"])
+    return cases
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -192,7 +289,8 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--policy", required=True, help="exported policy.onnx (policy.json must lie beside it)")
     p.add_argument("--obstacle", default="all", help="an obstacle type, 'all', or 'none' for flat ground")
-    p.add_argument("--level", choices=("easy", "hard"), default="easy", help="end of the test range")
+    p.add_argument("--level", default="easy", help="easy or hard end of the test range, or a test level's index")
+    p.add_argument("--side", choices=("left", "right"), default="left", help="side of a one-sided obstacle")
     p.add_argument("--speed", type=float, default=0.8, help="forward command [m/s]")
     p.add_argument("--seconds", type=float, default=10.0)
     a = p.parse_args(argv)
@@ -202,18 +300,10 @@ def main(argv: list[str] | None = None) -> int:
             raise FileNotFoundError(f"need {a.policy} and {meta_path} (play.py writes both)")
         with open(meta_path) as f:
             meta = json.load(f)
-        obstacles = meta.get("obstacles", {})
         if a.obstacle == "none":
             cases = {"flat": ([], meta["init_base_pos"][0] + a.speed * a.seconds * 0.5)}
-        elif a.obstacle == "all":
-            cases = {n: (o["levels"][a.level]["boxes"], o["goal_x"]) for n, o in obstacles.items()}
-        elif a.obstacle in obstacles:
-            o = obstacles[a.obstacle]
-            cases = {a.obstacle: (o["levels"][a.level]["boxes"], o["goal_x"])}
         else:
-            raise ValueError(f"unknown obstacle {a.obstacle!r}; this policy.json has {sorted(obstacles)} (or 'none')")
-        if not cases:
-            raise ValueError("this policy.json has no obstacle geometry: use --obstacle none")
+            cases = obstacle_cases(meta, a.obstacle, a.level, a.side)
         results = {
             name: run_episode(a.policy, meta, boxes, goal, a.speed, a.seconds) for name, (boxes, goal) in cases.items()
         }
@@ -221,8 +311,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     for name, r in results.items():
-        failure = "fell" if r["fell"] else ("left the lane" if r["left_lane"] else "did not get through")
-        verdict = "got through" if r["passed"] else failure
+        failure = (
+            f"fell ({r['fell_by']})" if r["fell"] else ("left the lane" if r["left_lane"] else "did not get through")
+        )
+        verdict = "got through" + (f", then fell ({r['fell_by']})" if r["fell"] else "") if r["passed"] else failure
         print(f"{name:>10}: {verdict} (max x {r['max_x']:.2f} m, goal {r['goal_x']:.2f} m)")
     print(json.dumps(results))
     return 0

@@ -56,7 +56,12 @@ class Scene:
     slot_geoms: list[int] | None = None
 
 
-def _add_contact_sensor(spec: mujoco.MjSpec, name: str, link: str, reftype, refname: str) -> None:
+def add_contact_sensor(spec: mujoco.MjSpec, name: str, link: str, reftype, refname: str) -> None:
+    """Add a contact sensor ``name``: the net contact force [found, fx, fy, fz] of body ``link`` against ``refname``.
+
+    The force is the vector sum over the pair's contacts (reduce = netforce), world frame; ``sim2sim`` adds the same
+    sensor for its fall rule.
+    """
     sensor = spec.add_sensor()
     sensor.name = name
     sensor.type = mujoco.mjtSensor.mjSENS_CONTACT
@@ -134,11 +139,11 @@ def build_scene(
     floor.conaffinity = WORLD_CONAFFINITY
 
     for link in link_bodies:
-        _add_contact_sensor(spec, f"floor_contact_{link}", link, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
+        add_contact_sensor(spec, f"floor_contact_{link}", link, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
     if obstacle_slots > 0:
         _add_obstacle_slots(spec, obstacle_slots)
         for link in link_bodies:
-            _add_contact_sensor(spec, f"obstacle_contact_{link}", link, mujoco.mjtObj.mjOBJ_BODY, OBSTACLE_BODY)
+            add_contact_sensor(spec, f"obstacle_contact_{link}", link, mujoco.mjtObj.mjOBJ_BODY, OBSTACLE_BODY)
 
     model = spec.compile()
 
