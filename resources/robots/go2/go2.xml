@@ -35,9 +35,11 @@
            comes from the position actuators' kv. -->
       <joint damping="0.1" armature="0.01" frictionloss="0.2"/>
       <!-- PD: force = kp*(ctrl - q) - kv*qdot, clipped to the motor torque limit (forcerange).
-           ctrlrange = joint range. The tasks turn ctrllimited off by default (legged_gym's law: the target is not
-           clamped, only the torque; legged_traverse/sim/actuators.py); control.clamp_targets_to_joint_range keeps
-           the clamp. -->
+           ctrlrange = joint range. These are this file's defaults, not how a given policy is run: a task sets kp,
+           kv and ctrllimited from its config (legged_traverse/sim/actuators.py; by default legged_gym's law, the
+           target not clamped, only the torque; control.clamp_targets_to_joint_range clamps it), and the shipped
+           policies were trained with the clamp. For an exported policy, its policy.json is the authority for how
+           it is run (pd_law: the gains and the clamp flag; solver; the episode rules): docs/guides/deploy.md. -->
       <position kp="20" kv="0.5"/>
       <default class="abduction">
         <joint axis="1 0 0" range="-1.0472 1.0472"/>
