@@ -12,6 +12,7 @@
 - :mod:`.estimator_metrics`, :mod:`.estimator_accuracy`: precision / recall / F1 of the collision estimate;
 - :mod:`.latent`, :mod:`.tsne`: the teacher's p_t and the student's imagined p̂_t, and their t-SNE (Fig. 6);
 - :mod:`.report_files`: writing CSV files and figures;
-- :mod:`.export`: what play writes beside the exported policy (``policy.json``: joints, gains, observation layout,
-  episode rules, obstacle geometry) for a controller outside this framework.
+- :mod:`.export`, :mod:`.export_rules`: what play writes beside the exported policy (``policy.json``: joints, the
+  PD law, observation layout, the ONNX's inputs and outputs, one control step, the episode rules, the obstacle boxes
+  of every test level and Table II's protocol), the contract for a controller outside this framework.
 """
