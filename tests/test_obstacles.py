@@ -314,20 +314,23 @@ def test_a_resumed_curriculum_matches_types_by_name():
 
 
 def test_fall_rate_per_type_counts_finished_episodes_only():
-    from legged_traverse.terrain.course import FALL_RATE_SMOOTHING as a
-
-    course = ObstacleCourse(course_cfg(proportions={"tunnel": 1.0, "crack": 1.0}), 4, "cpu")
-    assert course.type_idx.tolist() == [0, 0, 1, 1]
-    ids = torch.arange(4)
-    finished = torch.tensor([True, True, True, False])  # env 3: the start-up reset, not an episode
-    fell = torch.tensor([True, False, False, True])
-    course.record_episodes(ids, finished, fell)
-    rates = course.fall_rate_per_type()
-    assert float(rates["tunnel"]) == pytest.approx(a * 0.5)  # one of two tunnel episodes fell
-    assert float(rates["crack"]) == pytest.approx(0.0)  # the crack episode that finished did not
-    course.record_episodes(ids[2:], torch.tensor([False, False]), torch.tensor([True, True]))
-    assert float(course.fall_rate_per_type()["crack"]) == pytest.approx(0.0)  # nothing finished: unchanged
-    assert float(course.fall_rate_per_type()["tunnel"]) == pytest.approx(a * 0.5)
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg.env.num_envs = 4
+    cfg.obstacles.proportions = {"tunnel": 1.0, "crack": 1.0}
+    env = task_registry.make_env("go2_traverse", cfg, verbose=False)
+    assert env.course.type_idx.tolist() == [0, 0, 1, 1]
+    env.running_log.book(1)  # what the start-up reset logged (nothing: no env had taken a step)
+    env.episode_length_buf[:] = torch.tensor([5, 5, 5, 0])  # env 3: a start-up reset, not an episode
+    env.time_out_buf = torch.tensor([False, True, True, False])  # envs 0 and 3 ended early (fell)
+    env._log_episodes(torch.ones(4, dtype=torch.bool))
+    log = env._book_log()
+    assert float(log["/curriculum/fall_rate_tunnel"]) == pytest.approx(0.5)  # one of two tunnel episodes fell
+    assert float(log["/curriculum/fall_rate_crack"]) == pytest.approx(0.0)  # the crack episode that finished did not
+    env.episode_length_buf[:] = 0
+    env._log_episodes(torch.ones(4, dtype=torch.bool))
+    log = env._book_log()  # nothing finished: the last rates are held
+    assert float(log["/curriculum/fall_rate_tunnel"]) == pytest.approx(0.5)
+    assert float(log["/curriculum/fall_rate_crack"]) == pytest.approx(0.0)
 
 
 def test_a_fall_costs_ten_in_go2_traverse():

@@ -13,7 +13,7 @@ from legged_traverse.envs import rewards as base_rewards
 from legged_traverse.envs.rewards import REWARDS, bound_reward, reward
 from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS, Go2FlatCfg
 from legged_traverse.utils.config import class_to_dict
-from legged_traverse.utils.math import quat_from_angle_axis
+from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat
 
 MODULE = "legged_traverse.tasks.traverse.rewards"
 N, A, FEET, LINKS = 4, 12, 4, len(GO2_LINKS)
@@ -94,6 +94,8 @@ def make_state(n: int = N, cfg=None, **overrides) -> types.SimpleNamespace:
     )
     for k, v in overrides.items():
         setattr(s, k, v)
+    if "base_yaw" not in overrides:  # the env derives it from base_quat at every state read
+        s.base_yaw = yaw_from_quat(s.base_quat)
     return s
 
 

@@ -12,23 +12,34 @@ def uniform(lo: float, hi: float, n: int, device) -> torch.Tensor:
     return lo + (hi - lo) * torch.rand(n, device=device)
 
 
-def sample_commands(ranges, n: int, small_threshold: float, device) -> torch.Tensor:
-    """Draw n commands [v_x, v_y, ω_z, heading]; planar speeds below ``small_threshold`` become 0 (stand still).
+COMMAND_RANGES = ("lin_vel_x", "lin_vel_y", "ang_vel_yaw", "heading")  # the columns of a command
 
-    Shape: (n, 4).
+
+class CommandSampler:
+    """Draws commands [v_x, v_y, ω_z, heading] uniformly from ``commands.ranges``, in a few batched ops.
+
+    Planar speeds below ``small_threshold`` become 0 (stand still).
+
+    Args:
+        ranges: The config's ``commands.ranges`` group.
+        small_threshold: ``commands.small_command_threshold`` [m/s].
+        device: Torch device.
     """
-    cmd = torch.stack(
-        [
-            uniform(*ranges.lin_vel_x, n, device),
-            uniform(*ranges.lin_vel_y, n, device),
-            uniform(*ranges.ang_vel_yaw, n, device),
-            uniform(*ranges.heading, n, device),
-        ],
-        dim=1,
-    )
-    small = torch.norm(cmd[:, :2], dim=1) < small_threshold
-    cmd[:, :2] = torch.where(small.unsqueeze(1), 0.0, cmd[:, :2])  # not cmd[small] = 0: a mask index syncs the host
-    return cmd
+
+    def __init__(self, ranges, small_threshold: float, device) -> None:
+        bounds = [tuple(float(v) for v in getattr(ranges, name)) for name in COMMAND_RANGES]
+        self.low = torch.tensor([lo for lo, _ in bounds], device=device)
+        self.span = torch.tensor([hi - lo for lo, hi in bounds], device=device)
+        self.small_threshold = float(small_threshold)
+        self.device = device
+
+    def sample(self, n: int) -> torch.Tensor:
+        """Shape: (n, 4)."""
+        # column by column from one draw: the same stream as one rand(n) per column
+        cmd = self.low + self.span * torch.rand(len(COMMAND_RANGES), n, device=self.device).T
+        small = torch.norm(cmd[:, :2], dim=1) < self.small_threshold
+        cmd[:, :2].masked_fill_(small.unsqueeze(1), 0.0)  # not cmd[small] = 0: a mask index syncs the host
+        return cmd
 
 
 def heading_to_yaw_rate(heading: torch.Tensor, yaw: torch.Tensor, stiffness: float, limits) -> torch.Tensor:
@@ -38,7 +49,7 @@ def heading_to_yaw_rate(heading: torch.Tensor, yaw: torch.Tensor, stiffness: flo
 
 def validate_ranges(ranges) -> None:
     """Raise ValueError for a range whose low end exceeds its high end."""
-    for name in ("lin_vel_x", "lin_vel_y", "ang_vel_yaw", "heading"):
+    for name in COMMAND_RANGES:
         lo, hi = getattr(ranges, name)
         if lo > hi:
             raise ValueError(f"commands.ranges.{name} = [{lo}, {hi}] is reversed (low > high)")

@@ -25,6 +25,7 @@ import torch
 
 from legged_traverse.envs.commands import uniform
 from legged_traverse.envs.terms import TermRegistry, bind_params
+from legged_traverse.utils.host_syncs import put_rows
 
 MODES = ("reset", "interval")
 
@@ -132,11 +133,6 @@ def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
     return check
 
 
-def keep(envs: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
-    """``new`` in the rows of ``envs`` (a mask over dim 0), ``old`` elsewhere."""
-    return torch.where(envs.view(-1, *([1] * (old.dim() - 1))), new, old)
-
-
 def _rand(s, *shape: int) -> torch.Tensor:
     return torch.rand(s.num_envs, *shape, device=s.device)
 
@@ -145,42 +141,35 @@ def _rand(s, *shape: int) -> torch.Tensor:
 @event("reset", check=range_check(0.0))
 def friction(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale every geom's sliding friction by one draw per env from ``range`` (x nominal)."""
-    draw = uniform(*range, s.num_envs, s.device)
-    s.dr_friction.copy_(keep(envs, draw, s.dr_friction))
-    geom = s.sim.model_view("geom_friction")[:, :, 0]
-    geom.copy_(keep(envs, s.nominal_friction * s.dr_friction.unsqueeze(1), geom))
+    put_rows(envs, uniform(*range, s.num_envs, s.device), s.dr_friction)
+    put_rows(envs, s.nominal_friction * s.dr_friction.unsqueeze(1), s.sim.model_view("geom_friction")[:, :, 0])
 
 
 @event("reset", check=range_check())
 def added_mass(s, envs: torch.Tensor, range: list[float]) -> None:
     """Add one draw per env from ``range`` [kg] to the base's mass."""
-    draw = uniform(*range, s.num_envs, s.device)
-    s.dr_added_mass.copy_(keep(envs, draw, s.dr_added_mass))
-    mass = s.sim.model_view("body_mass")[:, s.base_body]
-    mass.copy_(keep(envs, s.nominal_base_mass + s.dr_added_mass, mass))
+    put_rows(envs, uniform(*range, s.num_envs, s.device), s.dr_added_mass)
+    put_rows(envs, s.nominal_base_mass + s.dr_added_mass, s.sim.model_view("body_mass")[:, s.base_body])
 
 
 @event("reset", check=range_check())
 def com_displacement(s, envs: torch.Tensor, range: list[float]) -> None:
     """Move the base's centre of mass by a draw per env and axis from ``range`` [m]."""
     lo, hi = range
-    draw = lo + (hi - lo) * _rand(s, 3)
-    s.dr_com_displacement.copy_(keep(envs, draw, s.dr_com_displacement))
-    ipos = s.sim.model_view("body_ipos")[:, s.base_body]
-    ipos.copy_(keep(envs, s.nominal_base_ipos + s.dr_com_displacement, ipos))
+    put_rows(envs, lo + (hi - lo) * _rand(s, 3), s.dr_com_displacement)
+    put_rows(envs, s.nominal_base_ipos + s.dr_com_displacement, s.sim.model_view("body_ipos")[:, s.base_body])
 
 
 @event("reset", check=range_check(0.0))
 def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale each motor's PD gains (the whole PD torque, kp and kd) by a draw per env and motor from ``range``."""
     lo, hi = range
-    draw = lo + (hi - lo) * _rand(s, s.num_actions)
-    s.dr_motor_strength.copy_(keep(envs, draw, s.dr_motor_strength))
+    put_rows(envs, lo + (hi - lo) * _rand(s, s.num_actions), s.dr_motor_strength)
     kp, kd, strength = s.cfg.control.stiffness, s.cfg.control.damping, s.dr_motor_strength
     gain, bias = s.sim.model_view("actuator_gainprm")[:, :, 0], s.sim.model_view("actuator_biasprm")
-    gain.copy_(keep(envs, kp * strength, gain))
-    bias[:, :, 1].copy_(keep(envs, -kp * strength, bias[:, :, 1]))
-    bias[:, :, 2].copy_(keep(envs, -kd * strength, bias[:, :, 2]))
+    put_rows(envs, kp * strength, gain)
+    put_rows(envs, -kp * strength, bias[:, :, 1])
+    put_rows(envs, -kd * strength, bias[:, :, 2])
 
 
 # ------------------------------------------------------------------------------------------- interval events
@@ -193,7 +182,7 @@ def push_velocity(n: int, max_vel_xy: float, device) -> torch.Tensor:
 def push(s, envs: torch.Tensor, max_vel_xy: float) -> None:
     """Set the base's planar velocity of the envs due to a kick (:func:`push_velocity`) [m/s]."""
     kick = push_velocity(s.num_envs, max_vel_xy, s.device)
-    s.sim.qvel[:, 0:2] = keep(envs, kick, s.sim.qvel[:, 0:2])
+    put_rows(envs, kick, s.sim.qvel[:, 0:2])
 
 
 # ------------------------------------------------------------------------------------------------- timers
@@ -209,4 +198,4 @@ def advance_timers(countdown: torch.Tensor, interval: int) -> tuple[torch.Tensor
     """
     left = countdown - 1
     due = left <= 0
-    return torch.where(due, torch.full_like(left, interval), left), due
+    return left.masked_fill_(due, interval), due

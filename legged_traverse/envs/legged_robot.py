@@ -19,13 +19,15 @@ from legged_traverse.envs import commands as cmd_fns
 from legged_traverse.envs import events
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
+from legged_traverse.envs.running_log import RunningLog
 from legged_traverse.envs.terminations import resolve_termination_terms
 from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
 from legged_traverse.utils.config import class_to_dict
-from legged_traverse.utils.host_syncs import env_mask
-from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
+from legged_traverse.utils.host_syncs import env_mask, put_rows
+from legged_traverse.utils.math import quat_rotate_inverse
+from legged_traverse.utils.views import selector, vector_rows
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
 DR_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm")
@@ -71,6 +73,9 @@ class LeggedRobot(VecEnv):
         self.reward_terms = resolve_reward_terms(
             class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)
         )
+        self._reward_scales = torch.tensor([scale for _, scale in self.reward_terms.values()], device=self.device)
+        # (n, terms): each term's scaled reward summed over the episode so far; episode_sums gives it by name
+        self.episode_reward_sums = torch.zeros(self.num_envs, len(self.reward_terms), device=self.device)
         if verbose:
             print(format_reward_table(self.reward_terms, self.policy_dt))
         self.obs_groups = self._make_observation_groups()
@@ -153,6 +158,12 @@ class LeggedRobot(VecEnv):
         self.nominal_base_mass = float(m.body_mass[self.base_body])
         self.nominal_base_ipos = torch.tensor(m.body_ipos[self.base_body], device=dev, dtype=torch.float)
         self.nominal_friction = torch.tensor(m.geom_friction[:, 0], device=dev, dtype=torch.float)
+        # the same selections as slices where consecutive (views: no kernel per read)
+        self._dof_q, self._dof_v = selector(self.qpos_idx, dev), selector(self.qvel_idx, dev)
+        self._penalized, self._feet = selector(self.penalized_idx, dev), selector(self.feet_idx, dev)
+        self._feet_bodies = selector(self.feet_body_ids, dev)
+        axes = torch.tensor([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], device=dev)  # gravity, world x, y
+        self._world_axes = axes.expand(self.num_envs, 3, 3)
 
     def _init_buffers(self) -> None:
         n, a, dev = self.num_envs, self.num_actions, self.device
@@ -173,9 +184,11 @@ class LeggedRobot(VecEnv):
         self.nonfinite_total = z((), dtype=torch.long)
         self.epa_dropped_total = z((), dtype=torch.long)  # worlds where EPA dropped a contact, summed over checks
         self.rew_buf = z(n)
+        self.time_outs = z(n, dtype=torch.bool)  # what extras["time_outs"] holds
         self.common_step_counter = 0
-        self.episode_sums: dict[str, torch.Tensor] = {}
-        self.extras: dict = {}
+        self.running_log = RunningLog(dev)
+        self.log_interval, self._steps_since_booking = 1, 0
+        self.extras: dict = {"time_outs": self.time_outs, "log": {}}
         for name, nominal in events.nominal_draws(n, a, dev).items():  # dr_friction, ...: the privileged group
             setattr(self, name, nominal)
         self.event_terms = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
@@ -186,13 +199,17 @@ class LeggedRobot(VecEnv):
         self._run_reset_events(torch.ones(n, dtype=torch.bool, device=dev))
         init = self.cfg.init_state
         self.init_qpos_root = torch.tensor(list(init.pos) + list(init.rot), device=dev, dtype=torch.float)
-        self.safe_qpos = torch.zeros(1, self.scene.model.nq, device=dev)  # where a non-finite world is put back
-        self.safe_qpos[:, :7] = self.init_qpos_root
-        self.safe_qpos[:, self.qpos_idx] = self.default_dof_pos
+        self._qpos_start = torch.zeros(1, self.scene.model.nq, device=dev)  # root at init_state, joints at default
+        self._qpos_start[:, :7] = self.init_qpos_root
+        self._qpos_start[:, self.qpos_idx] = self.default_dof_pos
+        self.safe_qpos = self._qpos_start  # where a non-finite world is put back
         self.termination_terms = resolve_termination_terms(class_to_dict(self.cfg.terminations))
         for term, _ in self.termination_terms.values():  # each term's latest result, e.g. tilt_fall_buf
             setattr(self, term.buffer, z(n, dtype=torch.bool))
+        self._time_out_terms = torch.tensor([t.time_out for t, _ in self.termination_terms.values()], device=dev)
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
+        c = self.cfg.commands
+        self.command_sampler = cmd_fns.CommandSampler(c.ranges, c.small_command_threshold, dev)
 
     def _make_observation_groups(self) -> dict[str, ObservationGroup]:
         spec = class_to_dict(self.cfg.observations)
@@ -226,27 +243,53 @@ class LeggedRobot(VecEnv):
             ``(observations, rewards, dones, extras)``: rsl-rl's VecEnv step tuple.
         """
         clip = self.cfg.normalization.clip_actions
-        self.actions = torch.clip(actions.to(self.device), -clip, clip)
-        self.sim.ctrl.copy_(self.default_dof_pos + self.cfg.control.action_scale * self.actions)
+        torch.clip(actions.to(self.device), -clip, clip, out=self.actions)
+        torch.add(self.default_dof_pos, self.actions * self.cfg.control.action_scale, out=self.sim.ctrl)
         self.sim.step()
-        self._guard_physics()
-
-        self.episode_length_buf += 1
         self.common_step_counter += 1
+        self._post_physics_step()
+        if not self._health_checked_by_caller:
+            interval = int(self.cfg.sim.overflow_check_interval)
+            if interval > 0 and self.common_step_counter % interval == 0:
+                self._read_health()
+        self._steps_since_booking += 1
+        booked = self._steps_since_booking >= self.log_interval
+        self.extras["log"] = self._book_log() if booked else {}
+        return self.obs, self.rew_buf, self.reset_buf, self.extras
+
+    def _post_physics_step(self) -> None:
+        """Everything of a step after the physics, through the resets to the next observations.
+
+        It changes no state on the host and makes no host sync, and every buffer it writes is written in place or
+        made anew at the same address (the same ops on the same shapes at every step): what a replayed CUDA graph
+        needs.
+        """
+        self._guard_physics()
+        self.episode_length_buf += 1
         self._read_physics_state()
         self._update_state()
         self._apply_events()
         self._check_termination()
         self._compute_reward()
-
-        self.extras = {"time_outs": self.time_out_buf.clone(), "log": self._step_log()}
+        self.time_outs.copy_(self.time_out_buf)  # extras["time_outs"]
+        self._log_step()
         self.reset_idx(self.reset_buf)  # a mask: no host sync, whether or not any env finished
-        self._read_physics_state()
+        self._read_joint_state()
+        self._clear_sensors(self.reset_buf)
         self.last_actions.copy_(self.actions)
         self.last_dof_vel.copy_(self.dof_vel)
         self.last_torques.copy_(self.torques)
         self.obs = self._compute_observations()
-        return self.obs, self.rew_buf, self.reset_buf, self.extras
+
+    def set_log_interval(self, steps: int) -> None:
+        """Book the logged statistics into ``extras["log"]`` once per ``steps`` steps (the runner: once per iteration).
+
+        Between bookings ``extras["log"]`` is empty; the statistics are summed on the device meanwhile. 1 (the default)
+        books at every step.
+        """
+        if int(steps) < 1:
+            raise ValueError(f"the log interval must be at least one step, got {steps}")
+        self.log_interval, self._steps_since_booking = int(steps), 0
 
     def check_health(self) -> None:
         """Read the physics health flags on the host.
@@ -272,43 +315,66 @@ class LeggedRobot(VecEnv):
         """Put worlds whose state went non-finite back to a finite state at once, and count them.
 
         They are reset as terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the
-        run: read in :meth:`check_health`, or here every ``sim.overflow_check_interval`` steps while no caller does.
+        run: read in :meth:`check_health`, or by :meth:`step` every ``sim.overflow_check_interval`` steps while no
+        caller does.
         """
         bad = self.sim.nonfinite_worlds()
         self.nonfinite_buf = bad
         self.nonfinite_total += bad.sum()
-        col = bad.unsqueeze(1)
-        self.sim.qpos.copy_(torch.where(col, self.safe_qpos, self.sim.qpos))
-        self.sim.qvel.masked_fill_(col, 0.0)
-        for name in ("sensordata", "actuator_force", "qacc", "qacc_warmstart"):
-            self.sim.data_view(name).masked_fill_(col, 0.0)
-        interval = int(self.cfg.sim.overflow_check_interval)
-        if not self._health_checked_by_caller and interval > 0 and self.common_step_counter % interval == 0:
-            self._read_health()
+        # finite until the reset of this step puts them at a start (it also clears their sensors, forces and solver
+        # state): what the state read, terminations and rewards see of them in between
+        put_rows(bad, self.safe_qpos, self.sim.qpos)
+        self.sim.qvel.masked_fill_(bad.unsqueeze(1), 0.0)
 
     def _read_physics_state(self) -> None:
-        """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors)."""
+        """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors).
+
+        Joint, link and sensor selections are views where the model lays them out consecutively (:mod:`views`), so
+        they cost no kernel and follow the physics state until the next read.
+        """
+        self._read_joint_state()
+        self._read_sensors()
+
+    def _read_joint_state(self) -> None:
+        """What follows from qpos and qvel: the base's pose, velocities, heading and gravity, the joints."""
         qpos, qvel = self.sim.qpos, self.sim.qvel
         self.base_pos = qpos[:, 0:3]
         self.base_quat = qpos[:, 3:7]
-        self.base_lin_vel = quat_rotate_inverse(self.base_quat, qvel[:, 0:3])  # free joint: world-frame linear vel
+        # into the base frame in one rotation: the free joint's world-frame linear velocity, gravity, and world x and y
+        # (R^T e_x and R^T e_y are the first two rows of R, whose first column is the heading: yaw = atan2(R10, R00))
+        world = torch.cat([qvel[:, None, 0:3], self._world_axes], dim=1)
+        base = quat_rotate_inverse(self.base_quat.unsqueeze(1), world)
+        self.base_lin_vel, self.projected_gravity, x_row, y_row = base.unbind(1)
+        self.base_yaw = torch.atan2(y_row[:, 0], x_row[:, 0])
         self.base_ang_vel = qvel[:, 3:6]  # free joint: angular velocity is already in the body frame
-        self.projected_gravity = projected_gravity(self.base_quat)
-        self.dof_pos = qpos[:, self.qpos_idx]
-        self.dof_vel = qvel[:, self.qvel_idx]
+        self.dof_pos = qpos[:, self._dof_q]
+        self.dof_vel = qvel[:, self._dof_v]
         self.torques = self.sim.data_view("actuator_force")
-        forces = self.sim.sensordata[:, self.floor_force_idx]  # (num_envs, num_links, 3)
+
+    def _read_sensors(self) -> None:
+        """What follows from the sensors and the body positions of the last physics step: contact forces, feet."""
+        forces = vector_rows(self.sim.sensordata, self.scene.floor_contacts.adr, 1, 3)  # (num_envs, num_links, 3)
         self.link_floor_force = torch.norm(forces, dim=-1)
-        self.penalized_contact_force = self.link_floor_force[:, self.penalized_idx]
-        self.feet_force = forces[:, self.feet_idx]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
-        self.feet_pos = self.sim.data_view("xpos")[:, self.feet_body_ids]  # (num_envs, feet, 3) foot centres
+        self.penalized_contact_force = self.link_floor_force[:, self._penalized]
+        self.feet_force = forces[:, self._feet]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
+        self.feet_pos = self.sim.data_view("xpos")[:, self._feet_bodies]  # (num_envs, feet, 3) foot centres
+
+    def _clear_sensors(self, mask: torch.Tensor) -> None:
+        """After a reset of ``mask``: its worlds' sensors are zero (the same as :meth:`_read_sensors` would find).
+
+        Their body positions stay those of the last physics step, as the sim's do until the next one.
+        """
+        col = mask.unsqueeze(1)
+        for force in (self.link_floor_force, self.penalized_contact_force):
+            force.masked_fill_(col, 0.0)
+        self.feet_force.masked_fill_(col.unsqueeze(2), 0.0)
 
     def _update_state(self) -> None:
         """The one place where per-env memory advances (air time, foot velocity); reset in :meth:`reset_idx`."""
-        step = (self.feet_pos - self.last_feet_pos) / self.policy_dt
-        self.feet_vel = torch.where(self.feet_pos_fresh.view(-1, 1, 1), torch.zeros_like(step), step)
-        self.last_feet_pos = self.feet_pos.clone()
-        self.feet_pos_fresh[:] = False
+        self.feet_vel = (self.feet_pos - self.last_feet_pos) / self.policy_dt
+        self.feet_vel.masked_fill_(self.feet_pos_fresh.view(-1, 1, 1), 0.0)  # no velocity on an episode's first step
+        self.last_feet_pos.copy_(self.feet_pos)
+        self.feet_pos_fresh.zero_()
         # any support counts as contact: the floor, or an obstacle the task adds to feet_force (a platform's top)
         contact = torch.norm(self.feet_force, dim=-1) > self.cfg.asset.contact_force_threshold
         filtered = contact | self.last_feet_contact
@@ -316,17 +382,14 @@ class LeggedRobot(VecEnv):
         self.feet_air_time += self.policy_dt
         self.feet_first_contact = first.float()
         self.feet_air_time_at_touchdown = self.feet_air_time * self.feet_first_contact
-        self.feet_air_time *= ~filtered
+        self.feet_air_time.masked_fill_(filtered, 0.0)
         self.last_feet_contact = contact
 
     def _apply_events(self) -> None:
         resample = (self.episode_length_buf % self.resample_interval) == 0
-        fresh = cmd_fns.sample_commands(
-            self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
-        )
-        self.commands = torch.where(resample.unsqueeze(1), fresh, self.commands)
+        torch.where(resample.unsqueeze(1), self.command_sampler.sample(self.num_envs), self.commands, out=self.commands)
         if self.cfg.commands.heading_command:
-            yaw = yaw_from_quat(self.base_quat)
+            yaw = self.base_yaw
             self.commands[:, 2] = cmd_fns.heading_to_yaw_rate(
                 self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
             )
@@ -338,33 +401,54 @@ class LeggedRobot(VecEnv):
         """Evaluate every termination term (``cfg.terminations``) into its buffer.
 
         An episode ends where any fires or the physics went non-finite, as a time-out where only time-out terms fire.
+        Each term's buffer (e.g. ``tilt_fall_buf``) is a column of ``termination_fired`` (n, terms).
         """
-        self.reset_buf = self.nonfinite_buf.clone()
-        time_out = torch.zeros_like(self.reset_buf)
-        for term, fn in self.termination_terms.values():
-            fired = fn(self)
+        if not self.termination_terms:
+            self.reset_buf = self.nonfinite_buf.clone()
+            self.time_out_buf = torch.zeros_like(self.reset_buf)
+            return
+        self.termination_fired = torch.stack([fn(self) for _, fn in self.termination_terms.values()], dim=1)
+        for (term, _), fired in zip(self.termination_terms.values(), self.termination_fired.unbind(1), strict=True):
             setattr(self, term.buffer, fired)
-            self.reset_buf |= fired
-            if term.time_out:
-                time_out |= fired
-        self.time_out_buf = time_out
+        self.reset_buf = self.termination_fired.any(dim=1) | self.nonfinite_buf
+        self.time_out_buf = (self.termination_fired & self._time_out_terms).any(dim=1)
 
     def _compute_reward(self) -> None:
-        self.rew_buf = torch.zeros(self.num_envs, device=self.device)
-        for name, (fn, scale) in self.reward_terms.items():
-            r = fn(self) * scale
-            self.rew_buf += r
-            self.episode_sums.setdefault(name, torch.zeros(self.num_envs, device=self.device)).add_(r)
+        """Every reward term, scaled and summed into ``rew_buf`` and into the episode sums, in a few batched ops."""
+        if not self.reward_terms:
+            self.rew_buf = torch.zeros(self.num_envs, device=self.device)
+            return
+        scaled = torch.stack([fn(self) for fn, _ in self.reward_terms.values()], dim=1) * self._reward_scales
+        scaled.masked_fill_(self.nonfinite_buf.unsqueeze(1), 0.0)  # a world that went non-finite earns nothing
+        self.episode_reward_sums += scaled
+        self.rew_buf = scaled.sum(dim=1)
         if self.cfg.rewards.only_positive_rewards:
             self.rew_buf.clip_(min=0.0)
-        self.rew_buf.masked_fill_(self.nonfinite_buf, 0.0)
 
-    def _step_log(self) -> dict[str, torch.Tensor]:
+    @property
+    def episode_sums(self) -> dict[str, torch.Tensor]:
+        """Each reward term's scaled sum over the episode so far, by name (views of ``episode_reward_sums``)."""
+        return dict(zip(self.reward_terms, self.episode_reward_sums.unbind(dim=1), strict=True))
+
+    def _step_metrics(self) -> dict[str, torch.Tensor]:
+        """This step's logged metrics, each a 0-d tensor (averaged over the steps between bookings)."""
         err = torch.norm(self.commands[:, :2] - self.base_lin_vel[:, :2], dim=1)
-        return {
-            "/metrics/lin_vel_error": err.mean(),
-            "/sim/nonfinite_worlds": self.nonfinite_buf.sum().float(),
-        }
+        return {"/metrics/lin_vel_error": err.mean(), "/sim/nonfinite_worlds": self.nonfinite_buf.sum().float()}
+
+    def _log_step(self) -> None:
+        metrics = self._step_metrics()
+        self.running_log.add_step(list(metrics), torch.stack(list(metrics.values())))
+
+    def _book_log(self) -> dict[str, torch.Tensor]:
+        """The statistics since the last booking (:class:`RunningLog`), for ``extras["log"]``.
+
+        Names without a slash are logged under ``Episode/`` by rsl-rl.
+        """
+        log = self.running_log.book(self._steps_since_booking)
+        self._steps_since_booking = 0
+        log["nonfinite_resets_total"] = self.nonfinite_total.float()
+        log["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
+        return log
 
     def _compute_observations(self) -> TensorDict:
         groups = {name: g.compute(self) for name, g in self.obs_groups.items()}
@@ -403,36 +487,27 @@ class LeggedRobot(VecEnv):
         self._reset_physics(mask)
         self._run_reset_events(mask)
         for e in self.interval_events:  # no draw at all without interval events: evaluation rollouts stay the same
-            fresh = events.draw_countdown(e.interval, self.num_envs, self.device)
-            self.event_countdown[e.name] = torch.where(mask, fresh, self.event_countdown[e.name])
-        fresh = cmd_fns.sample_commands(
-            self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
-        )
-        self.commands = torch.where(col, fresh, self.commands)
+            put_rows(mask, events.draw_countdown(e.interval, self.num_envs, self.device), self.event_countdown[e.name])
+        torch.where(col, self.command_sampler.sample(self.num_envs), self.commands, out=self.commands)
         for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
             buf.masked_fill_(col, 0.0)
         self.last_feet_contact.masked_fill_(col, False)
         self.feet_pos_fresh |= mask
         self.history_fresh |= mask
         self.episode_length_buf.masked_fill_(mask, 0)
-        for s in self.episode_sums.values():
-            s.masked_fill_(mask, 0.0)
+        self.episode_reward_sums.masked_fill_(col, 0.0)
 
     def _reset_physics(self, mask: torch.Tensor) -> None:
         """Start pose, velocity, controls and sensor/solver state of the worlds in ``mask`` (drawn for all)."""
-        n, init = self.num_envs, self.cfg.init_state
-        qpos = torch.zeros(n, self.sim.qpos.shape[1], device=self.device)
-        qpos[:, :7] = self.init_qpos_root
+        n, init, col = self.num_envs, self.cfg.init_state, mask.unsqueeze(1)
         lo, hi = init.dof_pos_reset_scale
-        qpos[:, self.qpos_idx] = self.default_dof_pos * (
-            lo + (hi - lo) * torch.rand(n, self.num_actions, device=self.device)
-        )
-        qvel = torch.zeros(n, self.sim.qvel.shape[1], device=self.device)
-        qvel[:, 0:6] = (2.0 * torch.rand(n, 6, device=self.device) - 1.0) * init.base_vel_reset
-        col = mask.unsqueeze(1)
-        self.sim.qpos.copy_(torch.where(col, qpos, self.sim.qpos))
-        self.sim.qvel.copy_(torch.where(col, qvel, self.sim.qvel))
-        self.sim.ctrl.copy_(torch.where(col, self.default_dof_pos, self.sim.ctrl))
+        qpos = self._qpos_start.repeat(n, 1)  # the start pose: root at init_state, joints at their default
+        qpos[:, self._dof_q] *= lo + (hi - lo) * torch.rand(n, self.num_actions, device=self.device)
+        put_rows(mask, qpos, self.sim.qpos)
+        self.sim.qvel.masked_fill_(col, 0.0)
+        kick = (2.0 * torch.rand(n, 6, device=self.device) - 1.0) * init.base_vel_reset
+        put_rows(mask, kick, self.sim.qvel[:, 0:6])
+        put_rows(mask, self.default_dof_pos, self.sim.ctrl)
         self.sim.data_view("sensordata").masked_fill_(col, 0.0)
         self.sim.data_view("actuator_force").masked_fill_(col, 0.0)
         self.sim.clear_warmstart(mask)
@@ -443,37 +518,26 @@ class LeggedRobot(VecEnv):
             e.fn(self, mask)
 
     def _log_episodes(self, envs: torch.Tensor) -> None:
-        """Put the episode statistics of finished envs in ``extras["log"]`` beside the per-step metrics.
-
-        rsl-rl's logger reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps
-        both. Names without a slash are logged under ``Episode/``.
-
-        ``envs`` (mask or ids) are the finished envs. The keys are there on every step, so that no host sync decides
-        them: a step on which no episode finished repeats the values of the last one that did (0 before any).
-        """
+        """Add the statistics of the episodes that finish now (the envs of ``envs`` that took a step) to the log."""
         mask = env_mask(envs, self.num_envs)
-        ep = {
-            f"rew_{k}": self._finished_mean(v, mask) / self.max_episode_length_s for k, v in self.episode_sums.items()
-        }
-        for term, _ in self.termination_terms.values():  # share of the finished episodes that the term ended
-            ep[term.episode_key] = self._finished_mean(getattr(self, term.buffer), mask)
-        self._log_held(ep, mask.any())
-        self.extras["log"]["nonfinite_resets_total"] = self.nonfinite_total.float()
-        self.extras["log"]["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
+        self._log_finished_episodes((mask & (self.episode_length_buf > 0)).float())  # not the start-up reset
 
-    @staticmethod
-    def _finished_mean(values: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        """Mean of per-env ``values`` over the envs in ``mask`` (0 for an empty mask), without a host sync."""
-        w = mask.float()
-        return (values.float() * w).sum() / w.sum().clamp(min=1.0)
+    def _log_finished_episodes(self, finished: torch.Tensor) -> None:
+        """Log each reward term's episode sum per second of the full episode length (``rew_<term>``), and the share
+        of the finished episodes that each termination term ended; booked as means over the episodes finished
+        between bookings.
 
-    def _log_held(self, stats: dict[str, torch.Tensor], fresh: torch.Tensor) -> None:
-        """Put ``stats`` in ``extras["log"]`` where ``fresh`` (0-d bool), else the last fresh values (0 before any)."""
-        held = self.__dict__.setdefault("_held_episode_log", {})
-        log = self.extras.setdefault("log", {})
-        for k, v in stats.items():
-            held[k] = torch.where(fresh, v, held.get(k, torch.zeros_like(v)))
-            log[k] = held[k]
+        Args:
+            finished: 1 for an env whose episode finishes now, else 0. Shape: (n,), float.
+        """
+        names = [f"rew_{k}" for k in self.reward_terms]
+        values = [self.episode_reward_sums / self.max_episode_length_s]
+        if self.termination_terms:
+            terms = [term for term, _ in self.termination_terms.values()]
+            names += [term.episode_key for term in terms]
+            values.append(torch.stack([getattr(self, term.buffer) for term in terms], dim=1).float())
+        if names:
+            self.running_log.add("episodes", [names], finished.unsqueeze(0), torch.cat(values, dim=1))
 
     # ================================================================== curriculum in checkpoints
     def curriculum_state(self) -> dict:

@@ -92,20 +92,47 @@ class ObservationGroup:
             else 0.0
             for t in terms
         }
+        self._columns: tuple[torch.Tensor | None, torch.Tensor | None] | None = None  # on the first compute
 
     def compute(self, s) -> torch.Tensor:
-        """Shape: (num_envs, dim)."""
-        parts = []
-        for t in self.terms:
-            x = self._fn[t](s)
-            scale = self._scale[t]
-            if isinstance(scale, torch.Tensor) and scale.device != x.device:
-                scale = self._scale[t] = scale.to(x.device)
+        """Shape: (num_envs, dim).
+
+        The terms are concatenated, then scaled and given noise as a whole (a few ops per group, not per term); the
+        noise of each noisy term is drawn in term order, as one draw per term would be.
+        """
+        parts = [self._fn[t](s) for t in self.terms]
+        x = torch.cat(parts, dim=1) if len(parts) > 1 else parts[0]
+        if self._columns is None:
+            self._columns = self._column_factors([p.shape[1] for p in parts], x.device)
+        scale, noise = self._columns
+        if scale is not None:
             x = x * scale
-            if self._noise[t] > 0.0:
-                x = x + (2.0 * torch.rand_like(x) - 1.0) * (self._noise[t] * scale)
-            parts.append(x)
-        return torch.clip(torch.cat(parts, dim=1), -self.clip, self.clip)
+        if noise is not None:
+            x = x + (2.0 * self._unit_noise(parts) - 1.0) * noise
+        return torch.clip(x, -self.clip, self.clip)
+
+    def _column_factors(self, dims: list[int], device) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+        """Per-column scale and noise amplitude (noise x scale) of the group; ``None`` where all are 1 or 0."""
+        scale, noise = [], []
+        for t, d in zip(self.terms, dims, strict=True):
+            term_scale = torch.as_tensor(self._scale[t], dtype=torch.float).expand(d)
+            scale.append(term_scale)
+            noise.append(self._noise[t] * term_scale)
+        scale, noise = torch.cat(scale).to(device), torch.cat(noise).to(device)
+        self._zero = torch.zeros((), device=device)  # the noise-free columns' draw, expanded (a view, no kernel)
+        return (None if bool((scale == 1.0).all()) else scale), (noise if bool((noise > 0.0).any()) else None)
+
+    def _unit_noise(self, parts: list[torch.Tensor]) -> torch.Tensor:
+        """U(0, 1) for the columns of noisy terms, 0 for the others: one draw, split term by term (n, dim)."""
+        n = parts[0].shape[0]
+        sizes = [p.shape[1] for t, p in zip(self.terms, parts, strict=True) if self._noise[t] > 0.0]
+        flat = torch.rand(n * sum(sizes), device=parts[0].device)
+        noisy = iter(flat.split([n * d for d in sizes]))
+        columns = [
+            next(noisy).view(n, p.shape[1]) if self._noise[t] > 0.0 else self._zero.expand(n, p.shape[1])
+            for t, p in zip(self.terms, parts, strict=True)
+        ]
+        return torch.cat(columns, dim=1) if len(columns) > 1 else columns[0]
 
     def term_scales(self) -> dict[str, float | list[float]]:
         """Each term's scale: one number, or one per column (``commands``: vx, vy, yaw rate)."""

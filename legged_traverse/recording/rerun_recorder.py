@@ -98,7 +98,7 @@ class RerunRecorder:
         from legged_traverse.utils.math import yaw_from_quat
 
         yaw = yaw_from_quat(env.base_quat[: self.n]).cpu()
-        pts = torch.stack(grid_points(env.base_pos[: self.n].cpu(), yaw, env.domain_offsets.cpu()), dim=-1).numpy()
+        pts = grid_points(env.base_pos[: self.n].cpu(), yaw, env.domain_offsets.cpu()).numpy()
         occupied = env.collision_domain[: self.n].cpu().numpy()
         labels = env.collision_labels[: self.n].cpu().numpy()
         for i in range(self.n):

@@ -253,7 +253,9 @@ class WarpSim:
 
     def nonfinite_worlds(self) -> torch.Tensor:
         """Boolean mask of worlds whose state is NaN or infinite. Shape: (num_worlds,)."""
-        return ~(torch.isfinite(self.qpos).all(dim=1) & torch.isfinite(self.qvel).all(dim=1))
+        # one sum per world: a NaN or an infinity anywhere in the state makes it non-finite, and x - x is NaN then
+        total = self.qpos.sum(dim=1) + self.qvel.sum(dim=1)
+        return (total - total) != 0.0
 
 
 def body_ids(mj_model: mujoco.MjModel, names: list[str]) -> list[int]:

@@ -13,7 +13,6 @@ from legged_traverse.utils.host_syncs import env_mask, per_env
 
 PARKED_CENTER = (0.0, 0.0, -10.0)  # unused slots: below the floor, out of every robot's reach
 PARKED_HALF = (0.01, 0.01, 0.01)
-FALL_RATE_SMOOTHING = 0.02  # weight of each step's finished episodes in the smoothed per-type fall rate
 
 
 def make_obstacles(cfg_obstacles) -> tuple[list[Obstacle], torch.Tensor]:
@@ -76,12 +75,40 @@ class ObstacleCourse:
         self.side = torch.ones(num_envs, device=device)
         self._parked_center = torch.tensor(PARKED_CENTER, device=device)
         self._parked_half = torch.tensor(PARKED_HALF, device=device)
-        self._type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
-        self._type_count = self._type_onehot.sum(dim=1).clamp(min=1.0)  # envs per type (fixed)
-        self.fall_rate = torch.zeros(len(self.obstacles), device=device)
+        self.type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
+        self._type_count = self.type_onehot.sum(dim=1).clamp(min=1.0)  # envs per type (fixed)
+        self._box_centers, self._box_halves = self._box_table()  # (types * levels * 2 sides, slots, 3)
+        self._row_of_type = self.type_idx * (2 * self.num_levels)  # the first table row of each env's type
         self.centers = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.halves = torch.empty(num_envs, self.num_slots, 3, device=device)
         self.rebuild(torch.arange(num_envs, device=device))
+
+    def _box_table(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """The boxes of every type at every level on either side, unused slots parked.
+
+        An obstacle's geometry is a function of its value and side alone (``Obstacle.boxes``), and both are discrete
+        (a level, +1 or -1), so the whole course is one table, computed once; a reset looks its rows up.
+
+        Returns:
+            ``(centers, halves)``, each of shape (types * levels * 2, slots, 3), row ``(type * levels + level) * 2 +
+            (side > 0)``.
+
+        Raises:
+            ValueError: An obstacle's ``boxes()`` returned arrays of the wrong shape.
+        """
+        rows = 2 * self.num_levels
+        side = torch.tensor([-1.0, 1.0], device=self.device).repeat(self.num_levels)  # level-major, side-minor
+        centers = self._parked_center.expand(len(self.obstacles), rows, self.num_slots, 3).clone()
+        halves = self._parked_half.expand(len(self.obstacles), rows, self.num_slots, 3).clone()
+        for k, obstacle in enumerate(self.obstacles):
+            c, h = obstacle.boxes(self.values[k].repeat_interleave(2), side, float(self.cfg.start_x))
+            if c.shape != (rows, obstacle.num_boxes, 3) or h.shape != c.shape:
+                raise ValueError(
+                    f"obstacle {obstacle.name!r}: boxes() returned {tuple(c.shape)}/{tuple(h.shape)}, expected "
+                    f"(n, {obstacle.num_boxes}, 3)"
+                )
+            centers[k, :, : obstacle.num_boxes], halves[k, :, : obstacle.num_boxes] = c, h
+        return centers.flatten(0, 1), halves.flatten(0, 1)
 
     def difficulty(self, env_ids: torch.Tensor | None = None) -> torch.Tensor:
         """Difficulty value of each env's obstacle (type-specific units). Shape: (n,)."""
@@ -91,36 +118,21 @@ class ObstacleCourse:
     def rebuild(self, envs: torch.Tensor) -> None:
         """Recompute the slot geometry of ``envs``, with a new side draw for one-sided obstacles.
 
-        Every type's boxes are computed for every env (at that type's own value of each env's level) and kept by type
-        and by ``envs``: a few extra flops instead of a host sync per type, and per reset, on every step.
+        Every env's boxes are looked up in the course's table by its type, level and side, and kept for ``envs``: no
+        host sync, and a few ops whatever the number of types.
 
         Args:
             envs: A boolean mask over all envs, or env ids.
-
-        Raises:
-            ValueError: An obstacle's ``boxes()`` returned arrays of the wrong shape.
         """
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         n, mask = self.num_envs, env_mask(envs, self.num_envs)
         drawn = torch.where(torch.rand(n, device=self.device) < 0.5, -1.0, 1.0)
-        self.side.copy_(torch.where(mask, drawn, self.side))
-        centers = self._parked_center.expand(n, self.num_slots, 3).clone()
-        halves = self._parked_half.expand(n, self.num_slots, 3).clone()
-        types, levels, side = self.type_idx, self.level, self.side
-        for k, obstacle in enumerate(self.obstacles):
-            c, h = obstacle.boxes(self.values[k, levels], side, float(self.cfg.start_x))
-            if c.shape[1:] != (obstacle.num_boxes, 3) or h.shape != c.shape:
-                raise ValueError(
-                    f"obstacle {obstacle.name!r}: boxes() returned {tuple(c.shape)}/{tuple(h.shape)}, expected "
-                    f"(n, {obstacle.num_boxes}, 3)"
-                )
-            mine, nb = (types == k).view(n, 1, 1), obstacle.num_boxes
-            centers[:, :nb] = torch.where(mine, c, centers[:, :nb])
-            halves[:, :nb] = torch.where(mine, h, halves[:, :nb])
+        torch.where(mask, drawn, self.side, out=self.side)
+        row = self._row_of_type + 2 * self.level + (self.side > 0)
         keep = mask.view(n, 1, 1)
-        self.centers.copy_(torch.where(keep, centers, self.centers))
-        self.halves.copy_(torch.where(keep, halves, self.halves))
+        torch.where(keep, self._box_centers[row], self.centers, out=self.centers)
+        torch.where(keep, self._box_halves[row], self.halves, out=self.halves)
 
     def update_levels(self, envs: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
         """Apply the paper's velocity-travel curriculum to finished episodes.
@@ -168,31 +180,7 @@ class ObstacleCourse:
             if len(pool) and len(mine):
                 self.level[mine] = pool[torch.randint(0, len(pool), (len(mine),), device=self.device)]
 
-    def record_episodes(self, envs: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
-        """Fold the finished episodes of ``envs`` into each type's smoothed fall rate (no host sync).
-
-        Types with no finished episode keep their rate.
-
-        Args:
-            envs: A boolean mask over all envs (then ``finished`` and ``fell`` are per env), or env ids (then they
-                are per id).
-            finished: Whether the episode really finished (``False`` for the start-up reset).
-            fell: Whether the episode ended before the time-out, by a fall or, in ``LeggedTraverse``, by leaving the
-                lane.
-        """
-        mask = env_mask(envs, self.num_envs)
-        finished = per_env(envs, finished, self.num_envs) & mask
-        fell = per_env(envs, fell, self.num_envs)
-        onehot = self._type_onehot * finished.float()
-        count = onehot.sum(dim=1)
-        rate = (onehot @ fell.float()) / count.clamp(min=1.0)
-        self.fall_rate += torch.where(count > 0, FALL_RATE_SMOOTHING * (rate - self.fall_rate), 0.0)
-
-    def fall_rate_per_type(self) -> dict[str, torch.Tensor]:
-        """Smoothed fraction of each type's episodes that end before the time-out (for logging)."""
-        return {name: self.fall_rate[k] for k, name in enumerate(self.names)}
-
     def mean_level_per_type(self) -> dict[str, torch.Tensor]:
         """Mean curriculum level of each type (for logging)."""
-        mean = (self._type_onehot @ self.level.float()) / self._type_count  # no host sync: logged every step
+        mean = (self.type_onehot @ self.level.float()) / self._type_count  # no host sync
         return {name: mean[k] for k, name in enumerate(self.names)}

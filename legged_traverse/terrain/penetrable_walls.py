@@ -19,7 +19,7 @@ import torch
 from legged_traverse.terrain.course import PARKED_CENTER, PARKED_HALF
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
 from legged_traverse.terrain.penetration import sphere_penetration
-from legged_traverse.utils.host_syncs import env_mask
+from legged_traverse.utils.host_syncs import env_mask, put_rows
 
 DEFAULT_LINK_RADIUS = 0.02  # [m] see Go2TraverseCfg.obstacles.penetrable
 
@@ -85,22 +85,31 @@ class PenetrableWalls:
         # off: nothing drawn, nothing parked, so the env is bit-identical to one without the stage
         self.active = bool(self.listed_names) and bool(cfg_obstacles.curriculum)
         self.penetrable = torch.zeros_like(self.listed_env)
+        self._solid_p = torch.zeros((), device=dev)  # the ramp's probability at the current step (set_step)
         self._no_depth = torch.zeros(self.listed_env.shape[0], device=dev)  # what depth() gives while off
         self._type_masks = {name: (type_idx == names.index(name)).float() for name in self.listed_names}
         self._parked_center = torch.tensor(PARKED_CENTER, device=dev)
         self._parked_half = torch.tensor(PARKED_HALF, device=dev)
+        self.set_step(0)
 
-    def redraw(self, envs: torch.Tensor, step: int) -> None:
-        """New solid/penetrable draws for ``envs`` (a boolean mask over all envs, or env ids) at policy step ``step``.
+    def set_step(self, step: int) -> None:
+        """Set the solid-wall probability of later redraws to that of policy step ``step`` (on the device)."""
+        if self.active:
+            self._solid_p.fill_(solid_probability(int(step), self.solid_from_step, self.solid_full_step))
 
-        Drawn for every env and kept for ``envs`` (no host sync).
+    def redraw(self, envs: torch.Tensor, step: int | None = None) -> None:
+        """New solid/penetrable draws for ``envs`` (a boolean mask over all envs, or env ids).
+
+        At policy step ``step`` (``None``: the step last given to :meth:`set_step`). Drawn for every env and kept for
+        ``envs`` (no host sync; the probability is read on the device, so a replayed CUDA graph follows the ramp).
         """
         if not self.active:
             return
+        if step is not None:
+            self.set_step(step)
         mask = env_mask(envs, self.listed_env.shape[0])
-        p = solid_probability(int(step), self.solid_from_step, self.solid_full_step)
-        solid = torch.rand(mask.shape[0], device=mask.device) < p
-        self.penetrable.copy_(torch.where(mask, self.listed_env & ~solid, self.penetrable))
+        solid = torch.rand(mask.shape[0], device=mask.device) < self._solid_p
+        put_rows(mask, self.listed_env & ~solid, self.penetrable)
 
     def physical_boxes(self, centers: torch.Tensor, halves: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The boxes the physics gets.

@@ -135,3 +135,12 @@ def per_env(envs: torch.Tensor, values: torch.Tensor, num_envs: int) -> torch.Te
     full = torch.zeros((num_envs, *values.shape[1:]), dtype=values.dtype, device=values.device)
     full[envs.long()] = values
     return full
+
+
+def put_rows(envs: torch.Tensor, new: torch.Tensor, into: torch.Tensor) -> torch.Tensor:
+    """Write ``new`` into the rows of ``into`` selected by the mask ``envs`` (over dim 0), in place; returns ``into``.
+
+    One kernel and no host sync (``torch.where`` into ``into``), where ``into.copy_(torch.where(...))`` takes two and
+    ``into[envs] = new`` a sync. ``into`` may be a view (a column of a model field); ``new`` broadcasts against it.
+    """
+    return torch.where(envs.view(-1, *([1] * (into.dim() - 1))), new, into, out=into)

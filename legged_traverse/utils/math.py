@@ -134,10 +134,11 @@ def yaw_from_quat(q: torch.Tensor) -> torch.Tensor:
     """
     _check_last_dim(q, 4, "q")
     w, x, y, z = q.unbind(-1)
-    # World-frame body x-axis = first column of the rotation matrix, scaled by |q|^2.
-    heading_x = w * w + x * x - y * y - z * z
-    heading_y = 2.0 * (w * z + x * y)
-    return torch.atan2(heading_y, heading_x)
+    ww, xx, yy, zz = (q * q).unbind(-1)
+    # World-frame body x-axis = first column of the rotation matrix, scaled by |q|^2 (halved: atan2 needs the ratio).
+    heading_x = (ww + xx) - (yy + zz)
+    heading_y = w * z + x * y
+    return torch.atan2(heading_y + heading_y, heading_x)
 
 
 def wrap_to_pi(x: torch.Tensor) -> torch.Tensor:

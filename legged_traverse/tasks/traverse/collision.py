@@ -37,11 +37,12 @@ def grid_offsets(size: tuple[float, float, float], resolution: float, device=Non
     return torch.stack([x.flatten(), y.flatten(), z.flatten()], dim=1)
 
 
-def grid_points(base_pos: torch.Tensor, yaw: torch.Tensor, offsets: torch.Tensor) -> tuple[torch.Tensor, ...]:
-    """World coordinates (px, py, pz) of the grid points, each of shape (n, p): offsets turned by the yaw only."""
-    c, s = torch.cos(yaw).unsqueeze(1), torch.sin(yaw).unsqueeze(1)
-    ox, oy, oz = offsets[:, 0].unsqueeze(0), offsets[:, 1].unsqueeze(0), offsets[:, 2].unsqueeze(0)
-    return base_pos[:, 0:1] + c * ox - s * oy, base_pos[:, 1:2] + s * ox + c * oy, base_pos[:, 2:3] + oz
+def grid_points(base_pos: torch.Tensor, yaw: torch.Tensor, offsets: torch.Tensor) -> torch.Tensor:
+    """World coordinates of the grid points: offsets turned by the yaw only, around the base. Shape: (n, p, 3)."""
+    c, s = torch.cos(yaw).view(-1, 1), torch.sin(yaw).view(-1, 1)
+    ox, oy, oz = offsets.unbind(1)
+    turned = torch.stack([c * ox - s * oy, s * ox + c * oy, oz.expand(c.shape[0], -1)], dim=2)
+    return base_pos.unsqueeze(1) + turned
 
 
 def occupancy(
@@ -59,20 +60,17 @@ def occupancy(
     Returns:
         Shape: (n, p), boolean.
     """
-    px, py, pz = grid_points(base_pos, yaw, offsets)
-    inside = torch.zeros(px.shape, dtype=torch.bool, device=px.device)
-    for b in range(centers.shape[1]):  # a handful of boxes: a loop keeps memory at (n, p)
-        cb, hb = centers[:, b], halves[:, b]
-        inside |= (
-            ((px - cb[:, 0:1]).abs() <= hb[:, 0:1])
-            & ((py - cb[:, 1:2]).abs() <= hb[:, 1:2])
-            & ((pz - cb[:, 2:3]).abs() <= hb[:, 2:3])
-        )
-    return inside
+    points = grid_points(base_pos, yaw, offsets).unsqueeze(1)  # (n, 1, p, 3)
+    inside = (points - centers.unsqueeze(2)).abs() <= halves.unsqueeze(2)  # (n, b, p, 3): per box and axis
+    return inside.all(dim=3).any(dim=1)
 
 
 def link_collisions(
-    force: torch.Tensor, threshold: float, is_foot: torch.Tensor, feet_support_is_ground: bool = True
+    force: torch.Tensor,
+    threshold: float,
+    is_foot: torch.Tensor,
+    feet_support_is_ground: bool = True,
+    magnitude: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Per-link collision flags c_t from link–obstacle net contact forces.
 
@@ -85,14 +83,13 @@ def link_collisions(
         threshold: [N].
         is_foot: Which links are feet. Shape: (links,), boolean.
         feet_support_is_ground: Whether a foot whose force is mostly vertical counts as support, not collision.
+        magnitude: ``|force|`` per link if the caller has it already. Shape: (n, links).
 
     Returns:
         Shape: (n, links), boolean.
     """
-    magnitude = torch.norm(force, dim=-1)
-    hit = magnitude > threshold
+    hit = (torch.norm(force, dim=-1) if magnitude is None else magnitude) > threshold
     if feet_support_is_ground:
-        horizontal = torch.norm(force[..., :2], dim=-1)
-        support = horizontal <= force[..., 2].abs()
-        hit = hit & ~(support & is_foot.unsqueeze(0))
+        pushed_sideways = torch.norm(force[..., :2], dim=-1) > force[..., 2].abs()
+        hit = hit & (pushed_sideways | ~is_foot)  # a foot counts only when not mostly supported
     return hit

@@ -12,7 +12,7 @@ command sampler) and returns a fresh tensor of shape (num_envs,). Penalties
 are returned positive; the sign lives in the config scale (e.g. Table III's −0.5 for Hip Position).
 
 State read here, beyond that of the base terms:
-    ``base_quat`` (n, 4) w x y z; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order FL, FR, RL, RR;
+    ``base_yaw`` (n,) the heading of ``base_quat`` [rad]; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order FL, FR, RL, RR;
     ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
     ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
@@ -26,7 +26,6 @@ from __future__ import annotations
 import torch
 
 from legged_traverse.envs.rewards import reward, termination
-from legged_traverse.utils.math import yaw_from_quat
 
 __all__ = [
     "action_rate_norm",
@@ -54,7 +53,7 @@ def _speed_along_heading(s) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         whether the command is to walk (at least ``cfg.commands.small_command_threshold``). Each shape: (n,).
     """
     v_cmd = s.commands[:, 0]
-    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - yaw_from_quat(s.base_quat))
+    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - s.base_yaw)
     return v_cmd, p, v_cmd >= s.cfg.commands.small_command_threshold
 
 
@@ -63,7 +62,7 @@ def goal_velocity(s, k_positive: float, k_negative: float) -> torch.Tensor:
     """Linear-velocity tracking with a heading constraint (paper eq. 4–5).
 
     ``p = v · cos(θ_cmd − θ_yaw)`` is the forward base speed ``v = base_lin_vel[:, 0]`` projected onto the
-    commanded heading ``θ_cmd = commands[:, 3]`` (``θ_yaw`` the base heading from ``base_quat``), and
+    commanded heading ``θ_cmd = commands[:, 3]`` (``θ_yaw = base_yaw``, the base heading), and
 
         r = L · |min(p, v_cmd) / v_cmd|,   L = k_positive if p > 0, k_negative if p < 0, 0 if p == 0,
 
@@ -77,10 +76,10 @@ def goal_velocity(s, k_positive: float, k_negative: float) -> torch.Tensor:
     negative ``v_cmd`` counts as standing too. The lateral command and lateral velocity are ignored.
     """
     v_cmd, p, moving = _speed_along_heading(s)
-    safe_cmd = torch.where(moving, v_cmd, torch.ones_like(v_cmd))
+    safe_cmd = v_cmd.clamp(min=max(float(s.cfg.commands.small_command_threshold), 1e-6))  # v_cmd where moving
     ratio = torch.abs(torch.minimum(p, safe_cmd) / safe_cmd)
-    gain = k_positive * (p > 0).float() + k_negative * (p < 0).float()
-    return gain * ratio * moving.float()
+    gain = k_positive * (p > 0) + k_negative * (p < 0)
+    return gain * ratio * moving
 
 
 @reward
@@ -92,7 +91,7 @@ def overspeed(s) -> torch.Tensor:
     too. Zero for standing commands.
     """
     v_cmd, p, moving = _speed_along_heading(s)
-    return torch.square(torch.clamp(p - v_cmd, min=0.0)) * moving.float()
+    return torch.square(torch.clamp(p - v_cmd, min=0.0)) * moving
 
 
 @reward
@@ -133,9 +132,10 @@ def hip_position(s, guide_weight: float, natural_weight: float) -> torch.Tensor:
     W1 = ``guide_weight``, W2 = ``natural_weight`` (both 0.5 in the paper); the config scale
     carries Table III's −0.5.
     """
-    q = s.dof_pos[:, s.hip_dof_idx]
-    fl, fr, rl, rr = q.unbind(dim=1)
-    guide = torch.square(fl + fr) + torch.square(rl + rr) + torch.square(fl - rl) + torch.square(fr - rr)
+    q = s.dof_pos[:, s.hip_dof_idx]  # FL, FR, RL, RR
+    # sums across each axle (FL + FR, RL + RR) and differences along each side (FL - RL, FR - RR), from views of q
+    pairs = torch.cat([q[:, 0::2] + q[:, 1::2], q[:, 0:2] - q[:, 2:4]], dim=1)
+    guide = torch.sum(torch.square(pairs), dim=1)
     natural = torch.sum(torch.square(s.default_dof_pos[:, s.hip_dof_idx] - q), dim=1)
     return guide_weight * guide + natural_weight * natural
 

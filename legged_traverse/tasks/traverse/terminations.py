@@ -36,4 +36,6 @@ def stall(s, timeout_s: float) -> torch.Tensor:
     ``obstacles.stall_progress`` further along x.
     """
     timeout = float(timeout_s)
-    return _before_goal(s) & (s.stall_time > timeout) & (timeout > 0)
+    if timeout <= 0.0:
+        return torch.zeros_like(s.stall_time, dtype=torch.bool)
+    return _before_goal(s) & (s.stall_time > timeout)

@@ -10,8 +10,9 @@ from legged_traverse.sim.warp_sim import body_ids
 from legged_traverse.tasks.traverse import collision
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
 from legged_traverse.terrain.penetrable_walls import PenetrableWalls, penetrable_settings
-from legged_traverse.utils.host_syncs import env_mask
-from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat
+from legged_traverse.utils.host_syncs import env_mask, put_rows
+from legged_traverse.utils.math import quat_from_angle_axis
+from legged_traverse.utils.views import vector_rows
 
 # Slot geometry per world: position and size, and the bounding data the broadphase reads.
 SLOT_FIELDS = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
@@ -93,27 +94,37 @@ class LeggedTraverse(LeggedRobot):
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
 
     # ------------------------------------------------------------------ state
-    def _read_physics_state(self) -> None:
-        super()._read_physics_state()
-        force = self.sim.sensordata[:, self.obstacle_force_idx]  # (n, links, 3), world frame
+    def _read_sensors(self) -> None:
+        super()._read_sensors()
+        force = vector_rows(self.sim.sensordata, self.scene.obstacle_contacts.adr, 1, 3)  # (n, links, 3), world
         self.link_obstacle_force = torch.norm(force, dim=-1)
         # the penalised links' contact force against anything, floor and obstacles (legged_gym's contact forces)
-        floor = self.sim.sensordata[:, self.floor_force_idx]
-        self.penalized_contact_force = torch.norm(floor + force, dim=-1)[:, self.penalized_idx]
-        self.feet_force = self.feet_force + force[:, self.feet_idx]  # ground + obstacle support/stumble forces
+        floor = vector_rows(self.sim.sensordata, self.scene.floor_contacts.adr, 1, 3)
+        self.penalized_contact_force = torch.norm(floor[:, self._penalized] + force[:, self._penalized], dim=-1)
+        self.feet_force = self.feet_force + force[:, self._feet]  # ground + obstacle support/stumble forces
         self.collision_labels = collision.link_collisions(
             force,
             float(self.cfg.asset.collision_force_threshold),
             self.is_foot,
             bool(self.cfg.asset.feet_support_is_ground),
+            magnitude=self.link_obstacle_force,
         )
         body_pos, course = self.sim.data_view("xpos"), self.course  # link spheres in penetrable walls (0 if solid)
         self.wall_penetration_depth = self.penetrable_walls.depth(body_pos, course.centers, course.halves)
 
+    def _clear_sensors(self, mask: torch.Tensor) -> None:
+        super()._clear_sensors(mask)
+        self.link_obstacle_force.masked_fill_(mask.unsqueeze(1), 0.0)
+        self.collision_labels.masked_fill_(mask.unsqueeze(1), False)
+
+    def _post_physics_step(self) -> None:
+        self.penetrable_walls.set_step(self.common_step_counter)  # on the host, before a step a graph may replay
+        super()._post_physics_step()
+
     def _update_collision_domain(self) -> None:
         """h_t of every env from its base pose and its obstacle's boxes."""
         self.collision_domain = collision.occupancy(
-            self.base_pos, yaw_from_quat(self.base_quat), self.domain_offsets, self.course.centers, self.course.halves
+            self.base_pos, self.base_yaw, self.domain_offsets, self.course.centers, self.course.halves
         )
 
     def _compute_observations(self):
@@ -135,13 +146,18 @@ class LeggedTraverse(LeggedRobot):
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
 
-    def _step_log(self) -> dict[str, torch.Tensor]:
-        log = super()._step_log()
-        log["/collision/links_in_collision"] = self.collision_labels.float().sum(dim=1).mean()
+    def _step_metrics(self) -> dict[str, torch.Tensor]:
+        metrics = super()._step_metrics()
+        metrics["/collision/links_in_collision"] = self.collision_labels.float().sum(dim=1).mean()
+        return metrics
+
+    def _book_log(self) -> dict[str, torch.Tensor]:
+        """The base env's statistics, the travel ratio, and each type's fall rate, level and solid-wall share."""
+        log = super()._book_log()
+        travelled, commanded = log.pop("_travelled"), log.pop("_commanded")
+        log["travel_ratio"] = travelled / commanded.clamp(min=1e-9)
         for name, level in self.course.mean_level_per_type().items():
             log[f"/curriculum/level_{name}"] = level
-        for name, rate in self.course.fall_rate_per_type().items():
-            log[f"/curriculum/fall_rate_{name}"] = rate
         for name, fraction in self.penetrable_walls.solid_fraction_per_type().items():
             log[f"/curriculum/solid_fraction_{name}"] = fraction
         return log
@@ -174,15 +190,13 @@ class LeggedTraverse(LeggedRobot):
         mask = env_mask(envs, self.num_envs)
         travelled = (self.sim.qpos[:, 0] - self.start_pos[:, 0]).clamp(min=0.0)
         self.course.update_levels(mask, travelled, self._judged_distance())
-        stepped = self.episode_length_buf > 0  # not the start-up reset
-        self.course.record_episodes(mask, stepped, ~self.time_out_buf)
         super().reset_idx(mask)
         self.course.rebuild(mask)
-        self.penetrable_walls.redraw(mask, self.common_step_counter)
+        self.penetrable_walls.redraw(mask)
         self._write_slot_geometry(mask)
         self.commanded_distance.masked_fill_(mask, 0.0)
-        self.start_pos.copy_(torch.where(mask.unsqueeze(1), self.sim.qpos[:, 0:3], self.start_pos))
-        self.stall_anchor_x.copy_(torch.where(mask, self.start_pos[:, 0], self.stall_anchor_x))
+        put_rows(mask, self.sim.qpos[:, 0:3], self.start_pos)
+        put_rows(mask, self.start_pos[:, 0], self.stall_anchor_x)
         self.stall_time.masked_fill_(mask, 0.0)
         self.passed_goal.masked_fill_(mask, False)
 
@@ -204,30 +218,46 @@ class LeggedTraverse(LeggedRobot):
         Bounding data is included; the boxes of penetrable walls are parked instead. No host sync: every world's slots
         are rewritten, the others with what they held.
         """
-        mask, cols = env_mask(envs, self.num_envs), self.slot_geoms
+        mask = env_mask(envs, self.num_envs)
         keep = mask.view(-1, 1, 1)
         centers, halves = self.penetrable_walls.physical_boxes(self.course.centers, self.course.halves)
-        aabb = self.sim.model_view("geom_aabb")  # (n, ngeom, 2, 3): local-frame centre and half size
-        for view, value in (
-            (self.sim.model_view("geom_pos"), centers),
-            (self.sim.model_view("geom_size"), halves),
-            (self.sim.model_view("geom_rbound"), torch.norm(halves, dim=-1)),
-            (aabb[:, :, 0], torch.zeros_like(halves)),
-            (aabb[:, :, 1], halves),
-        ):
-            old = view[:, cols]
-            view[:, cols] = torch.where(keep if old.dim() == 3 else mask.view(-1, 1), value, old)
+        pos, size, rbound, aabb_half = self._slot_views()
+        torch.where(keep, centers, pos, out=pos)
+        torch.where(keep, halves, size, out=size)
+        torch.where(keep, halves, aabb_half, out=aabb_half)
+        torch.where(mask.view(-1, 1), torch.norm(halves, dim=-1), rbound, out=rbound)
 
-    def _log_episodes(self, envs: torch.Tensor) -> None:
-        super()._log_episodes(envs)
-        mask = env_mask(envs, self.num_envs)
-        # Distance made good over distance commanded, among episodes that were commanded to go somewhere (a
-        # standing command has no ratio; without the mask one such reset logged a drift of cm over ~0 m): with no
-        # such episode finished, the last ratio is kept.
-        moving = (mask & (self.commanded_distance > MIN_COMMANDED_DISTANCE)).float()
-        travelled = self.sim.qpos[:, 0] - self.start_pos[:, 0]
-        ratio = (travelled * moving).sum() / (self.commanded_distance * moving).sum().clamp(min=1e-9)
-        self._log_held({"travel_ratio": ratio}, moving.sum() > 0)
+    def _slot_views(self) -> tuple[torch.Tensor, ...]:
+        """Views of the slot geoms' ``geom_pos``, ``geom_size``, ``geom_rbound`` and AABB half sizes, (n, slots, ...).
+
+        The slots are consecutive geoms of one body, so these are slices of the model fields (writes go straight in).
+        The AABB centres of the boxes are 0 (a box is centred on its frame); they are set once here.
+        """
+        if "_slots" not in self.__dict__:
+            ids = self.scene.slot_geoms
+            if ids != list(range(ids[0], ids[0] + len(ids))):
+                raise RuntimeError(f"the obstacle slot geoms are not consecutive: {ids}")
+            cols = slice(ids[0], ids[0] + len(ids))
+            aabb = self.sim.model_view("geom_aabb")  # (n, ngeom, 2, 3): local-frame centre and half size
+            aabb[:, cols, 0] = 0.0
+            self._slots = tuple(self.sim.model_view(f)[:, cols] for f in ("geom_pos", "geom_size", "geom_rbound"))
+            self._slots += (aabb[:, cols, 1],)
+        return self._slots
+
+    def _log_finished_episodes(self, finished: torch.Tensor) -> None:
+        """The base env's episode statistics, each type's fall rate and the travel ratio.
+
+        The fall rate of a type is the share of its finished episodes that ended before the time-out (a fall, or leaving
+        the lane). The travel ratio is the distance made good over the distance commanded, among episodes that were
+        commanded to go somewhere (a standing command has no ratio).
+        """
+        super()._log_finished_episodes(finished)
+        names = [[f"/curriculum/fall_rate_{name}"] for name in self.course.names]
+        fell = (~self.time_out_buf).float().unsqueeze(1)
+        self.running_log.add("fall_rate", names, self.course.type_onehot * finished, fell)
+        moving = finished * (self.commanded_distance > MIN_COMMANDED_DISTANCE).float()
+        travel = torch.stack([self.sim.qpos[:, 0] - self.start_pos[:, 0], self.commanded_distance], dim=1)
+        self.running_log.add("travel", [["_travelled", "_commanded"]], moving.unsqueeze(0), travel)
 
     # ------------------------------------------------------------------ inspection
     def place_robot(self, env_ids, pos, yaw=0.0, dof_pos=None) -> None:

@@ -1,0 +1,45 @@
+"""Index selections as views: a slice where the indices are consecutive, so reading them launches no kernel.
+
+Indexing a tensor with an index tensor (``x[:, idx]``) gathers a copy, one kernel per read; indexing it with a slice
+gives a view, no kernel, that also follows later writes to ``x``. The joint, link and sensor layouts of a model are
+mostly consecutive, so the env reads them through these selectors.
+"""
+
+from __future__ import annotations
+
+import torch
+
+
+def selector(ids, device=None) -> slice | torch.Tensor:
+    """``slice(a, b)`` if ``ids`` are the consecutive integers ``a .. b-1``, else ``ids`` as a long tensor.
+
+    Args:
+        ids: Indices (a list, tuple or 1-d tensor), non-empty for a slice.
+        device: Device of the tensor returned when the indices are not consecutive.
+    """
+    values = [int(i) for i in (ids.tolist() if isinstance(ids, torch.Tensor) else ids)]
+    if values and values == list(range(values[0], values[0] + len(values))):
+        return slice(values[0], values[0] + len(values))
+    return torch.tensor(values, dtype=torch.long, device=device)
+
+
+def vector_rows(data: torch.Tensor, adr, offset: int, width: int) -> torch.Tensor:
+    """The ``width`` columns starting ``offset`` after each address in ``adr``: shape (n, len(adr), width).
+
+    A view when the addresses are evenly spaced by at least ``offset + width`` (sensors of one kind and dimension,
+    added one after another), else a gathered copy.
+
+    Args:
+        data: Per-world rows, e.g. the sensor data. Shape: (n, d).
+        adr: Start address of each vector's block (e.g. each sensor's ``sensor_adr``).
+        offset: Columns to skip after each address.
+        width: Columns per vector.
+    """
+    adr = [int(a) for a in adr]
+    stride = adr[1] - adr[0] if len(adr) > 1 else offset + width
+    regular = stride >= offset + width and all(b - a == stride for a, b in zip(adr, adr[1:], strict=False))
+    if regular and adr[0] + stride * len(adr) <= data.shape[1]:
+        block = data[:, adr[0] : adr[0] + stride * len(adr)]
+        return block.unflatten(1, (len(adr), stride))[..., offset : offset + width]
+    idx = torch.tensor(adr, device=data.device).unsqueeze(1) + offset + torch.arange(width, device=data.device)
+    return data[:, idx]
