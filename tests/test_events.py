@@ -114,7 +114,7 @@ def test_timers_fire_each_env_on_its_own_step_then_every_interval():
     countdown = torch.tensor([1, 2, 3])
     fired = []
     for _ in range(6):
-        countdown, due = events.advance_timers(countdown, 3)
+        due = events.advance_timers(countdown, 3)  # in place
         fired.append(due.tolist())
     assert fired == [[True, False, False], [False, True, False], [False, False, True]] * 2
 

@@ -103,19 +103,27 @@ def test_a_masked_reset_resets_the_chosen_envs_and_leaves_the_others_bitwise_alo
 
 def test_episode_logs_are_means_over_the_finished_envs_and_held_when_none_finished():
     env = make_env("go2_traverse")
+    env.episode_length_buf[:] = 3  # episodes that took steps (the start-up reset logs none)
     env.contact_fall_buf[:] = torch.tensor([True, False, True, True])
     env.stalled_buf[:] = torch.tensor([False, False, True, False])
-    env.extras = {"log": {}}
     env._log_episodes(torch.tensor([True, True, True, False]))
-    log = env.extras["log"]
+    log = env._book_log()
     assert float(log["fell_by_contact"]) == pytest.approx(2 / 3) and float(log["stalled"]) == pytest.approx(1 / 3)
     env.contact_fall_buf[:] = False
-    env.extras = {"log": {}}
-    env._log_episodes(torch.zeros(4, dtype=torch.bool))  # a step on which no episode finished
-    assert float(env.extras["log"]["fell_by_contact"]) == pytest.approx(2 / 3)
-    env.extras = {"log": {}}
+    env._log_episodes(torch.zeros(4, dtype=torch.bool))  # a booking in which no episode finished
+    assert float(env._book_log()["fell_by_contact"]) == pytest.approx(2 / 3)
     env._log_episodes(torch.tensor([1]))  # ids work as before
-    assert float(env.extras["log"]["fell_by_contact"]) == 0.0
+    assert float(env._book_log()["fell_by_contact"]) == 0.0
+
+
+def test_the_log_is_summed_over_an_interval_and_booked_once():
+    env = make_env("go2_traverse")
+    env.set_log_interval(3)
+    logs = [env.step(torch.zeros(env.num_envs, env.num_actions))[3]["log"] for _ in range(6)]
+    assert [bool(log) for log in logs] == [False, False, True, False, False, True]
+    assert "/metrics/lin_vel_error" in logs[2] and "fell_by_contact" in logs[5]
+    with pytest.raises(ValueError, match="at least one step"):
+        env.set_log_interval(0)
 
 
 def test_overflows_are_read_by_check_health_and_by_step_only_while_nobody_calls_it():

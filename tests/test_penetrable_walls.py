@@ -252,7 +252,10 @@ class NoStage:
     def __init__(self, *args) -> None:
         pass
 
-    def redraw(self, envs, step) -> None:
+    def set_step(self, step) -> None:
+        pass
+
+    def redraw(self, envs, step=None) -> None:
         pass
 
     def physical_boxes(self, centers, halves):

@@ -193,6 +193,9 @@ class LeggedRobotCfg:
         nconmax = 48  # contacts per world (pooled over worlds)
         njmax = 256  # constraint rows per world
         use_cuda_graph = True  # on CUDA devices
+        # Also replay the torch part of a step after the physics as a CUDA graph (legged_traverse/envs/step_graph.py),
+        # on CUDA devices. Off until tests/test_step_graph.py's GPU comparison with the eager step has run on a card.
+        cuda_graph_step = False
         overflow_check_interval = 24  # env steps between reads of the overflow flags (a host sync)
 
 

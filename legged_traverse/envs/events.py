@@ -191,11 +191,12 @@ def draw_countdown(interval: int, n: int, device) -> torch.Tensor:
     return torch.randint(1, interval + 1, (n,), device=device)
 
 
-def advance_timers(countdown: torch.Tensor, interval: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """One policy step of per-env timers: ``(new countdown, envs due now)``, each of shape (n,).
+def advance_timers(countdown: torch.Tensor, interval: int) -> torch.Tensor:
+    """One policy step of per-env timers ``countdown`` (n,), in place; returns the envs due now (n,).
 
     A due env's timer starts again at ``interval``.
     """
-    left = countdown - 1
-    due = left <= 0
-    return left.masked_fill_(due, interval), due
+    countdown -= 1
+    due = countdown <= 0
+    countdown.masked_fill_(due, interval)
+    return due

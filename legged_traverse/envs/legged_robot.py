@@ -20,6 +20,7 @@ from legged_traverse.envs import events
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
 from legged_traverse.envs.running_log import RunningLog
+from legged_traverse.envs.step_graph import StepGraph
 from legged_traverse.envs.terminations import resolve_termination_terms
 from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
@@ -83,6 +84,8 @@ class LeggedRobot(VecEnv):
         self.reset_idx(torch.arange(self.num_envs, device=self.device))
         self._read_physics_state()
         self.obs = self._compute_observations()
+        on_gpu_graph = self.device.type == "cuda" and bool(getattr(cfg.sim, "cuda_graph_step", False))
+        self.step_graph = StepGraph(self._post_physics_step) if on_gpu_graph else None
 
     # ================================================================== set-up
     def _validate_cfg(self) -> None:
@@ -247,7 +250,8 @@ class LeggedRobot(VecEnv):
         torch.add(self.default_dof_pos, self.actions * self.cfg.control.action_scale, out=self.sim.ctrl)
         self.sim.step()
         self.common_step_counter += 1
-        self._post_physics_step()
+        self._write_host_settings()
+        (self.step_graph or self._post_physics_step)()
         if not self._health_checked_by_caller:
             interval = int(self.cfg.sim.overflow_check_interval)
             if interval > 0 and self.common_step_counter % interval == 0:
@@ -273,7 +277,7 @@ class LeggedRobot(VecEnv):
         self._compute_reward()
         self.time_outs.copy_(self.time_out_buf)  # extras["time_outs"]
         self._log_step()
-        self.reset_idx(self.reset_buf)  # a mask: no host sync, whether or not any env finished
+        self._reset(self.reset_buf)  # a mask: no host sync, whether or not any env finished
         self._read_joint_state()
         self._clear_sensors(self.reset_buf)
         self.last_actions.copy_(self.actions)
@@ -383,7 +387,7 @@ class LeggedRobot(VecEnv):
         self.feet_first_contact = first.float()
         self.feet_air_time_at_touchdown = self.feet_air_time * self.feet_first_contact
         self.feet_air_time.masked_fill_(filtered, 0.0)
-        self.last_feet_contact = contact
+        self.last_feet_contact.copy_(contact)
 
     def _apply_events(self) -> None:
         resample = (self.episode_length_buf % self.resample_interval) == 0
@@ -394,7 +398,7 @@ class LeggedRobot(VecEnv):
                 self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
             )
         for e in self.interval_events:  # each env on its own timer, so envs are not all pushed in the same step
-            self.event_countdown[e.name], due = events.advance_timers(self.event_countdown[e.name], e.interval)
+            due = events.advance_timers(self.event_countdown[e.name], e.interval)
             e.fn(self, due)
 
     def _check_termination(self) -> None:
@@ -467,7 +471,7 @@ class LeggedRobot(VecEnv):
             self.history = stacked.clone()
         else:
             shifted = torch.cat([self.history[:, 1:], policy_obs.unsqueeze(1)], dim=1)
-            self.history = torch.where(self.history_fresh.view(-1, 1, 1), stacked, shifted)
+            torch.where(self.history_fresh.view(-1, 1, 1), stacked, shifted, out=self.history)
         self.history_fresh.zero_()
         return self.history.flatten(1)
 
@@ -479,6 +483,18 @@ class LeggedRobot(VecEnv):
             envs: A boolean mask over all envs (what :meth:`step` passes: no host sync), or env ids. Every random
                 draw is made for all envs and kept for the selected ones only, so a mask needs no count on the host.
         """
+        self._write_host_settings()
+        self._reset(envs)
+
+    def _write_host_settings(self) -> None:
+        """Write the settings that the host decides and a step or reset reads on the device (none here).
+
+        Called before every step's post-physics part and by :meth:`reset_idx`, never inside them, so that a replayed
+        CUDA graph reads them from device memory instead of replaying the values of its capture.
+        """
+
+    def _reset(self, envs: torch.Tensor) -> None:
+        """The work of :meth:`reset_idx` (and of the resets inside a step)."""
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         mask = env_mask(envs, self.num_envs)

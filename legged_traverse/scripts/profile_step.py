@@ -44,7 +44,7 @@ ENV_SECTIONS = (
     ("", "_check_termination", "terminations"),
     ("", "_compute_reward", "rewards"),
     ("", "_step_log", "step log"),
-    ("", "reset_idx", "resets"),
+    ("", "_reset", "resets"),
     ("", "_log_episodes", "episode log"),
     ("", "_reset_physics", "reset physics"),
     ("", "_redraw_physics", "domain randomisation redraw"),

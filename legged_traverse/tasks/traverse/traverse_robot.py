@@ -117,9 +117,9 @@ class LeggedTraverse(LeggedRobot):
         self.link_obstacle_force.masked_fill_(mask.unsqueeze(1), 0.0)
         self.collision_labels.masked_fill_(mask.unsqueeze(1), False)
 
-    def _post_physics_step(self) -> None:
-        self.penetrable_walls.set_step(self.common_step_counter)  # on the host, before a step a graph may replay
-        super()._post_physics_step()
+    def _write_host_settings(self) -> None:
+        super()._write_host_settings()
+        self.penetrable_walls.set_step(self.common_step_counter)  # the solid-wall ramp's probability now
 
     def _update_collision_domain(self) -> None:
         """h_t of every env from its base pose and its obstacle's boxes."""
@@ -138,9 +138,9 @@ class LeggedTraverse(LeggedRobot):
         self.commanded_distance += speed * self.policy_dt
         o = self.cfg.obstacles
         progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(o.stall_progress)
-        self.stall_anchor_x = torch.where(progressed, self.base_pos[:, 0], self.stall_anchor_x)
+        put_rows(progressed, self.base_pos[:, 0], self.stall_anchor_x)
         walking = speed > self.cfg.commands.small_command_threshold
-        self.stall_time = torch.where(progressed | ~walking, torch.zeros_like(self.stall_time), self.stall_time)
+        self.stall_time.masked_fill_(progressed | ~walking, 0.0)
         self.stall_time += self.policy_dt * walking
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
@@ -183,14 +183,14 @@ class LeggedTraverse(LeggedRobot):
         self._write_slot_geometry(every)
 
     # ------------------------------------------------------------------ resets
-    def reset_idx(self, envs: torch.Tensor) -> None:
-        """:meth:`LeggedRobot.reset_idx` plus the curriculum and a new obstacle for ``envs`` (mask or ids)."""
+    def _reset(self, envs: torch.Tensor) -> None:
+        """The base env's reset plus the curriculum and a new obstacle for ``envs`` (mask or ids)."""
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         mask = env_mask(envs, self.num_envs)
         travelled = (self.sim.qpos[:, 0] - self.start_pos[:, 0]).clamp(min=0.0)
         self.course.update_levels(mask, travelled, self._judged_distance())
-        super().reset_idx(mask)
+        super()._reset(mask)
         self.course.rebuild(mask)
         self.penetrable_walls.redraw(mask)
         self._write_slot_geometry(mask)
