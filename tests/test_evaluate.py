@@ -72,17 +72,15 @@ def test_a_robot_beyond_the_goal_line_passes():
 
 def test_travel_ratio_counts_only_episodes_commanded_to_move():
     env = make_env(2)
-    ids = torch.arange(2)
     env.start_pos[:, 0] = env.sim.qpos[:, 0] - torch.tensor([0.05, 0.5])  # a drift, and half a metre made good
     env.commanded_distance[:] = torch.tensor([0.0, 1.0])
-    env.extras = {"log": {}}
-    env._log_episodes(ids)
-    assert abs(float(env.extras["log"]["travel_ratio"]) - 0.5) < 1e-5
+    env.running_log.book(1)  # what the start-up reset logged
+    env._end_episodes(torch.ones(2, dtype=torch.bool))
+    assert abs(float(env._book_log()["travel_ratio"]) - 0.5) < 1e-5
 
     env.commanded_distance[:] = 0.0  # nobody was told to move: no new ratio (not drift / 0), the last one is kept
-    env.extras = {"log": {}}
-    env._log_episodes(ids)
-    assert abs(float(env.extras["log"]["travel_ratio"]) - 0.5) < 1e-5
+    env._end_episodes(torch.ones(2, dtype=torch.bool))
+    assert abs(float(env._book_log()["travel_ratio"]) - 0.5) < 1e-5
 
 
 def test_a_robot_that_went_around_the_obstacle_does_not_pass():

@@ -103,16 +103,15 @@ def test_a_masked_reset_resets_the_chosen_envs_and_leaves_the_others_bitwise_alo
 
 def test_episode_logs_are_means_over_the_finished_envs_and_held_when_none_finished():
     env = make_env("go2_traverse")
-    env.episode_length_buf[:] = 3  # episodes that took steps (the start-up reset logs none)
     env.contact_fall_buf[:] = torch.tensor([True, False, True, True])
     env.stalled_buf[:] = torch.tensor([False, False, True, False])
-    env._log_episodes(torch.tensor([True, True, True, False]))
+    env._end_episodes(torch.tensor([True, True, True, False]))
     log = env._book_log()
     assert float(log["fell_by_contact"]) == pytest.approx(2 / 3) and float(log["stalled"]) == pytest.approx(1 / 3)
     env.contact_fall_buf[:] = False
-    env._log_episodes(torch.zeros(4, dtype=torch.bool))  # a booking in which no episode finished
+    env._end_episodes(torch.zeros(4, dtype=torch.bool))  # a booking in which no episode finished
     assert float(env._book_log()["fell_by_contact"]) == pytest.approx(2 / 3)
-    env._log_episodes(torch.tensor([1]))  # ids work as before
+    env._end_episodes(torch.tensor([False, True, False, False]))
     assert float(env._book_log()["fell_by_contact"]) == 0.0
 
 

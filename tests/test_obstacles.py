@@ -322,12 +322,11 @@ def test_fall_rate_per_type_counts_finished_episodes_only():
     env.running_log.book(1)  # what the start-up reset logged (nothing: no env had taken a step)
     env.episode_length_buf[:] = torch.tensor([5, 5, 5, 0])  # env 3: a start-up reset, not an episode
     env.time_out_buf = torch.tensor([False, True, True, False])  # envs 0 and 3 ended early (fell)
-    env._log_episodes(torch.ones(4, dtype=torch.bool))
+    env._end_episodes(env.episode_length_buf > 0)
     log = env._book_log()
     assert float(log["/curriculum/fall_rate_tunnel"]) == pytest.approx(0.5)  # one of two tunnel episodes fell
     assert float(log["/curriculum/fall_rate_crack"]) == pytest.approx(0.0)  # the crack episode that finished did not
-    env.episode_length_buf[:] = 0
-    env._log_episodes(torch.ones(4, dtype=torch.bool))
+    env._end_episodes(torch.zeros(4, dtype=torch.bool))
     log = env._book_log()  # nothing finished: the last rates are held
     assert float(log["/curriculum/fall_rate_tunnel"]) == pytest.approx(0.5)
     assert float(log["/curriculum/fall_rate_crack"]) == pytest.approx(0.0)

@@ -105,8 +105,7 @@ def test_the_env_logs_each_terms_share_of_the_finished_episodes_under_its_key():
         buf = torch.zeros(4, dtype=torch.bool)
         buf[: i % 3 + 1] = True  # term i ended envs 0..i%3
         setattr(env, term.buffer, buf)
-    env.episode_length_buf[:] = 3  # episodes that took steps (the start-up reset logs none)
-    env._log_episodes(finished)
+    env._end_episodes(finished)
     log = env._book_log()
     assert {t.episode_key for t, _ in env.termination_terms.values()} == {
         "timed_out",

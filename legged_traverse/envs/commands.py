@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import torch
 
-from legged_traverse.utils.math import wrap_to_pi
 
 
-def uniform(lo: float, hi: float, n: int, device) -> torch.Tensor:
-    """Shape: (n,). Samples U(lo, hi)."""
-    return lo + (hi - lo) * torch.rand(n, device=device)
+def uniform(lo: float, hi: float, *shape: int, device=None) -> torch.Tensor:
+    """Samples U(lo, hi) of the given shape, in one kernel."""
+    return torch.empty(*shape, device=device).uniform_(float(lo), float(hi))
 
 
 COMMAND_RANGES = ("lin_vel_x", "lin_vel_y", "ang_vel_yaw", "heading")  # the columns of a command
@@ -35,16 +34,25 @@ class CommandSampler:
 
     def sample(self, n: int) -> torch.Tensor:
         """Shape: (n, 4)."""
-        # column by column from one draw: the same stream as one rand(n) per column
-        cmd = self.low + self.span * torch.rand(len(COMMAND_RANGES), n, device=self.device).T
+        return self.stand_small_(self.low + self.span * torch.rand(n, len(COMMAND_RANGES), device=self.device))
+
+    def stand_small_(self, cmd: torch.Tensor) -> torch.Tensor:
+        """Set the planar speeds of commands (n, 4) below the threshold to 0, in place; returns ``cmd``."""
         small = torch.norm(cmd[:, :2], dim=1) < self.small_threshold
         cmd[:, :2].masked_fill_(small.unsqueeze(1), 0.0)  # not cmd[small] = 0: a mask index syncs the host
         return cmd
 
 
-def heading_to_yaw_rate(heading: torch.Tensor, yaw: torch.Tensor, stiffness: float, limits) -> torch.Tensor:
-    """ω_cmd = clip(k · wrap(heading − yaw), ω_min, ω_max). Shape: (n,)."""
-    return torch.clip(stiffness * wrap_to_pi(heading - yaw), limits[0], limits[1])
+def heading_to_yaw_rate(
+    heading: torch.Tensor, yaw: torch.Tensor, stiffness: float, limits, out: torch.Tensor | None = None
+) -> torch.Tensor:
+    """ω_cmd = clip(k · wrap(heading − yaw), ω_min, ω_max), into ``out`` if given. Shape: (n,).
+
+    The heading error is wrapped to (−π, π] as atan2(sin e, cos e): three kernels.
+    """
+    error = heading - yaw
+    error = torch.atan2(torch.sin(error), torch.cos(error))
+    return torch.clip(stiffness * error, limits[0], limits[1], out=out)
 
 
 def validate_ranges(ranges) -> None:

@@ -133,38 +133,32 @@ def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
     return check
 
 
-def _rand(s, *shape: int) -> torch.Tensor:
-    return torch.rand(s.num_envs, *shape, device=s.device)
-
-
 # ---------------------------------------------------------------------------------------------- reset events
 @event("reset", check=range_check(0.0))
 def friction(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale every geom's sliding friction by one draw per env from ``range`` (x nominal)."""
-    put_rows(envs, uniform(*range, s.num_envs, s.device), s.dr_friction)
+    put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr_friction)
     put_rows(envs, s.nominal_friction * s.dr_friction.unsqueeze(1), s.sim.model_view("geom_friction")[:, :, 0])
 
 
 @event("reset", check=range_check())
 def added_mass(s, envs: torch.Tensor, range: list[float]) -> None:
     """Add one draw per env from ``range`` [kg] to the base's mass."""
-    put_rows(envs, uniform(*range, s.num_envs, s.device), s.dr_added_mass)
+    put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr_added_mass)
     put_rows(envs, s.nominal_base_mass + s.dr_added_mass, s.sim.model_view("body_mass")[:, s.base_body])
 
 
 @event("reset", check=range_check())
 def com_displacement(s, envs: torch.Tensor, range: list[float]) -> None:
     """Move the base's centre of mass by a draw per env and axis from ``range`` [m]."""
-    lo, hi = range
-    put_rows(envs, lo + (hi - lo) * _rand(s, 3), s.dr_com_displacement)
+    put_rows(envs, uniform(*range, s.num_envs, 3, device=s.device), s.dr_com_displacement)
     put_rows(envs, s.nominal_base_ipos + s.dr_com_displacement, s.sim.model_view("body_ipos")[:, s.base_body])
 
 
 @event("reset", check=range_check(0.0))
 def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale each motor's PD gains (the whole PD torque, kp and kd) by a draw per env and motor from ``range``."""
-    lo, hi = range
-    put_rows(envs, lo + (hi - lo) * _rand(s, s.num_actions), s.dr_motor_strength)
+    put_rows(envs, uniform(*range, s.num_envs, s.num_actions, device=s.device), s.dr_motor_strength)
     kp, kd, strength = s.cfg.control.stiffness, s.cfg.control.damping, s.dr_motor_strength
     gain, bias = s.sim.model_view("actuator_gainprm")[:, :, 0], s.sim.model_view("actuator_biasprm")
     put_rows(envs, kp * strength, gain)
@@ -175,7 +169,8 @@ def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
 # ------------------------------------------------------------------------------------------- interval events
 def push_velocity(n: int, max_vel_xy: float, device) -> torch.Tensor:
     """Planar base velocity kicks, uniform in ``[-max_vel_xy, max_vel_xy]`` per axis. Shape: (n, 2)."""
-    return (2.0 * torch.rand(n, 2, device=device) - 1.0) * max_vel_xy
+    reach = abs(float(max_vel_xy))
+    return uniform(-reach, reach, n, 2, device=device)
 
 
 @event("interval")

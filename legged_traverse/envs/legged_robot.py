@@ -171,27 +171,31 @@ class LeggedRobot(VecEnv):
     def _init_buffers(self) -> None:
         n, a, dev = self.num_envs, self.num_actions, self.device
         z = lambda *shape, dtype=torch.float: torch.zeros(*shape, device=dev, dtype=dtype)  # noqa: E731
-        self.actions, self.last_actions = z(n, a), z(n, a)
-        self.last_dof_vel, self.last_torques = z(n, a), z(n, a)
+        # the per-env float buffers that a reset zeroes, as views of one block (one kernel to zero them)
+        self._zeroed_at_reset = z(n, 4 * a + len(self.cfg.asset.foot_bodies))
+        self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time = (
+            self._zeroed_at_reset.split([a, a, a, a, len(self.cfg.asset.foot_bodies)], dim=1)
+        )
         self.commands = z(n, 4)
         self.num_feet = len(self.cfg.asset.foot_bodies)
-        self.feet_air_time, self.feet_air_time_at_touchdown = z(n, self.num_feet), z(n, self.num_feet)
+        self.feet_air_time_at_touchdown = z(n, self.num_feet)
         self.feet_first_contact = z(n, self.num_feet)
         self.last_feet_contact = z(n, self.num_feet, dtype=torch.bool)
         self.feet_pos, self.last_feet_pos = z(n, self.num_feet, 3), z(n, self.num_feet, 3)
         self.feet_vel = z(n, self.num_feet, 3)  # finite difference over one policy step; zero on an episode's first
-        self.feet_pos_fresh = torch.ones(n, dtype=torch.bool, device=dev)
+        # envs whose next step starts afresh (reset, or placed): their feet velocity and their observation history
+        self._fresh_flags = torch.ones(n, 2, dtype=torch.bool, device=dev)
+        self.feet_pos_fresh, self.history_fresh = self._fresh_flags.unbind(1)
         self.episode_length_buf = z(n, dtype=torch.long)
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
         self.nonfinite_total = z((), dtype=torch.long)
         self.epa_dropped_total = z((), dtype=torch.long)  # worlds where EPA dropped a contact, summed over checks
         self.rew_buf = z(n)
-        self.time_outs = z(n, dtype=torch.bool)  # what extras["time_outs"] holds
         self.common_step_counter = 0
         self.running_log = RunningLog(dev)
         self.log_interval, self._steps_since_booking = 1, 0
-        self.extras: dict = {"time_outs": self.time_outs, "log": {}}
+        self.extras: dict = {"time_outs": self.time_out_buf, "log": {}}
         for name, nominal in events.nominal_draws(n, a, dev).items():  # dr_friction, ...: the privileged group
             setattr(self, name, nominal)
         self.event_terms = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
@@ -211,8 +215,13 @@ class LeggedRobot(VecEnv):
             setattr(self, term.buffer, z(n, dtype=torch.bool))
         self._time_out_terms = torch.tensor([t.time_out for t, _ in self.termination_terms.values()], device=dev)
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
-        c = self.cfg.commands
+        c, init = self.cfg.commands, self.cfg.init_state
         self.command_sampler = cmd_fns.CommandSampler(c.ranges, c.small_command_threshold, dev)
+        (lo, hi), v = init.dof_pos_reset_scale, float(init.base_vel_reset)
+        full = lambda k, value: torch.full((k,), float(value), device=dev)  # noqa: E731
+        self._draw_low = torch.cat([self.command_sampler.low, full(a, lo), full(6, -v)])
+        self._draw_span = torch.cat([self.command_sampler.span, full(a, hi - lo), full(6, 2 * v)])
+        self._fresh: torch.Tensor | None = None  # this step's draws (_fresh_draws), made at most once per step
 
     def _make_observation_groups(self) -> dict[str, ObservationGroup]:
         spec = class_to_dict(self.cfg.observations)
@@ -225,7 +234,6 @@ class LeggedRobot(VecEnv):
         if self.history_length and "policy" not in spec:
             raise KeyError("observations.history_length needs a 'policy' group to stack")
         self.history = None  # (num_envs, history_length, policy_dim), filled on first use
-        self.history_fresh = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
         return {
             name: ObservationGroup(name, list(terms), self.cfg, noisy=name in noisy) for name, terms in spec.items()
         }
@@ -256,6 +264,7 @@ class LeggedRobot(VecEnv):
             interval = int(self.cfg.sim.overflow_check_interval)
             if interval > 0 and self.common_step_counter % interval == 0:
                 self._read_health()
+        self.extras["time_outs"] = self.time_out_buf
         self._steps_since_booking += 1
         booked = self._steps_since_booking >= self.log_interval
         self.extras["log"] = self._book_log() if booked else {}
@@ -275,7 +284,6 @@ class LeggedRobot(VecEnv):
         self._apply_events()
         self._check_termination()
         self._compute_reward()
-        self.time_outs.copy_(self.time_out_buf)  # extras["time_outs"]
         self._log_step()
         self._reset(self.reset_buf)  # a mask: no host sync, whether or not any env finished
         self._read_joint_state()
@@ -284,6 +292,7 @@ class LeggedRobot(VecEnv):
         self.last_dof_vel.copy_(self.dof_vel)
         self.last_torques.copy_(self.torques)
         self.obs = self._compute_observations()
+        self._fresh = None  # a reset outside a step draws anew
 
     def set_log_interval(self, steps: int) -> None:
         """Book the logged statistics into ``extras["log"]`` once per ``steps`` steps (the runner: once per iteration).
@@ -369,9 +378,11 @@ class LeggedRobot(VecEnv):
         Their body positions stay those of the last physics step, as the sim's do until the next one.
         """
         col = mask.unsqueeze(1)
-        for force in (self.link_floor_force, self.penalized_contact_force):
-            force.masked_fill_(col, 0.0)
-        self.feet_force.masked_fill_(col.unsqueeze(2), 0.0)
+        self.link_floor_force.masked_fill_(col, 0.0)
+        zeroed = {self.link_floor_force.untyped_storage().data_ptr(), self.sim.sensordata.untyped_storage().data_ptr()}
+        for derived in (self.penalized_contact_force, self.feet_force):  # views of what is zero already need nothing
+            if derived.untyped_storage().data_ptr() not in zeroed:
+                derived.masked_fill_(col if derived.dim() == 2 else col.unsqueeze(2), 0.0)
 
     def _update_state(self) -> None:
         """The one place where per-env memory advances (air time, foot velocity); reset in :meth:`reset_idx`."""
@@ -389,13 +400,25 @@ class LeggedRobot(VecEnv):
         self.feet_air_time.masked_fill_(filtered, 0.0)
         self.last_feet_contact.copy_(contact)
 
+    def _fresh_draws(self) -> torch.Tensor:
+        """This step's uniform draws for every env: new commands, start joint factors and start velocities.
+
+        One draw serves the step's command resampling and its resets. Columns: the 4 command columns, the
+        ``num_actions`` factors of the default joint angles, the 6 base velocities. Shape: (n, 10 + num_actions).
+        """
+        if self._fresh is None:
+            u = torch.rand(self.num_envs, self._draw_low.shape[0], device=self.device)
+            self._fresh = self._draw_low + self._draw_span * u
+            self.command_sampler.stand_small_(self._fresh[:, :4])
+        return self._fresh
+
     def _apply_events(self) -> None:
         resample = (self.episode_length_buf % self.resample_interval) == 0
-        torch.where(resample.unsqueeze(1), self.command_sampler.sample(self.num_envs), self.commands, out=self.commands)
+        put_rows(resample, self._fresh_draws()[:, :4], self.commands)
         if self.cfg.commands.heading_command:
-            yaw = self.base_yaw
-            self.commands[:, 2] = cmd_fns.heading_to_yaw_rate(
-                self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
+            c = self.cfg.commands
+            cmd_fns.heading_to_yaw_rate(
+                self.commands[:, 3], self.base_yaw, c.heading_stiffness, c.ranges.ang_vel_yaw, out=self.commands[:, 2]
             )
         for e in self.interval_events:  # each env on its own timer, so envs are not all pushed in the same step
             due = events.advance_timers(self.event_countdown[e.name], e.interval)
@@ -437,7 +460,7 @@ class LeggedRobot(VecEnv):
     def _step_metrics(self) -> dict[str, torch.Tensor]:
         """This step's logged metrics, each a 0-d tensor (averaged over the steps between bookings)."""
         err = torch.norm(self.commands[:, :2] - self.base_lin_vel[:, :2], dim=1)
-        return {"/metrics/lin_vel_error": err.mean(), "/sim/nonfinite_worlds": self.nonfinite_buf.sum().float()}
+        return {"/metrics/lin_vel_error": err.mean(), "/sim/nonfinite_worlds": self.nonfinite_buf.sum(dtype=torch.float)}
 
     def _log_step(self) -> None:
         metrics = self._step_metrics()
@@ -485,6 +508,7 @@ class LeggedRobot(VecEnv):
         """
         self._write_host_settings()
         self._reset(envs)
+        self._fresh = None  # the next step draws anew
 
     def _write_host_settings(self) -> None:
         """Write the settings that the host decides and a step or reset reads on the device (none here).
@@ -499,30 +523,26 @@ class LeggedRobot(VecEnv):
             return
         mask = env_mask(envs, self.num_envs)
         col = mask.unsqueeze(1)
-        self._log_episodes(mask)
+        self._end_episodes(mask & (self.episode_length_buf > 0))  # not the start-up reset
         self._reset_physics(mask)
         self._run_reset_events(mask)
         for e in self.interval_events:  # no draw at all without interval events: evaluation rollouts stay the same
             put_rows(mask, events.draw_countdown(e.interval, self.num_envs, self.device), self.event_countdown[e.name])
-        torch.where(col, self.command_sampler.sample(self.num_envs), self.commands, out=self.commands)
-        for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
-            buf.masked_fill_(col, 0.0)
+        put_rows(mask, self._fresh_draws()[:, :4], self.commands)
+        self._zeroed_at_reset.masked_fill_(col, 0.0)  # actions, last actions, joint speeds and torques, air time
         self.last_feet_contact.masked_fill_(col, False)
-        self.feet_pos_fresh |= mask
-        self.history_fresh |= mask
+        self._fresh_flags |= col  # feet_pos_fresh, history_fresh
         self.episode_length_buf.masked_fill_(mask, 0)
         self.episode_reward_sums.masked_fill_(col, 0.0)
 
     def _reset_physics(self, mask: torch.Tensor) -> None:
         """Start pose, velocity, controls and sensor/solver state of the worlds in ``mask`` (drawn for all)."""
-        n, init, col = self.num_envs, self.cfg.init_state, mask.unsqueeze(1)
-        lo, hi = init.dof_pos_reset_scale
-        qpos = self._qpos_start.repeat(n, 1)  # the start pose: root at init_state, joints at their default
-        qpos[:, self._dof_q] *= lo + (hi - lo) * torch.rand(n, self.num_actions, device=self.device)
+        draw, a, col = self._fresh_draws(), self.num_actions, mask.unsqueeze(1)
+        qpos = self._qpos_start.repeat(self.num_envs, 1)  # the start pose: root at init_state, joints at their default
+        qpos[:, self._dof_q] *= draw[:, 4 : 4 + a]  # x U(init_state.dof_pos_reset_scale)
         put_rows(mask, qpos, self.sim.qpos)
         self.sim.qvel.masked_fill_(col, 0.0)
-        kick = (2.0 * torch.rand(n, 6, device=self.device) - 1.0) * init.base_vel_reset
-        put_rows(mask, kick, self.sim.qvel[:, 0:6])
+        put_rows(mask, draw[:, 4 + a : 10 + a], self.sim.qvel[:, 0:6])  # U(-base_vel_reset, base_vel_reset)
         put_rows(mask, self.default_dof_pos, self.sim.ctrl)
         self.sim.data_view("sensordata").masked_fill_(col, 0.0)
         self.sim.data_view("actuator_force").masked_fill_(col, 0.0)
@@ -533,15 +553,20 @@ class LeggedRobot(VecEnv):
         for e in self.reset_events:
             e.fn(self, mask)
 
-    def _log_episodes(self, envs: torch.Tensor) -> None:
-        """Add the statistics of the episodes that finish now (the envs of ``envs`` that took a step) to the log."""
-        mask = env_mask(envs, self.num_envs)
-        self._log_finished_episodes((mask & (self.episode_length_buf > 0)).float())  # not the start-up reset
+    def _end_episodes(self, finished: torch.Tensor) -> None:
+        """What the episodes that end now leave behind: their statistics, in the log.
 
-    def _log_finished_episodes(self, finished: torch.Tensor) -> None:
-        """Log each reward term's episode sum per second of the full episode length (``rew_<term>``), and the share
-        of the finished episodes that each termination term ended; booked as means over the episodes finished
-        between bookings.
+        Args:
+            finished: The envs whose episode ends now (a reset's envs less those that have not taken a step, as at
+                start-up). Shape: (n,), bool.
+        """
+        self.running_log.add(self._episode_log_blocks(finished.float()))
+
+    def _episode_log_blocks(self, finished: torch.Tensor) -> list:
+        """The finished episodes' statistics as :class:`RunningLog` blocks, booked as means over them.
+
+        Each reward term's episode sum per second of the full episode length (``rew_<term>``), and the share of the
+        episodes that each termination term ended. Tasks add blocks of their own.
 
         Args:
             finished: 1 for an env whose episode finishes now, else 0. Shape: (n,), float.
@@ -552,8 +577,9 @@ class LeggedRobot(VecEnv):
             terms = [term for term, _ in self.termination_terms.values()]
             names += [term.episode_key for term in terms]
             values.append(torch.stack([getattr(self, term.buffer) for term in terms], dim=1).float())
-        if names:
-            self.running_log.add("episodes", [names], finished.unsqueeze(0), torch.cat(values, dim=1))
+        if not names:
+            return []
+        return [([names], finished.unsqueeze(0), torch.cat(values, dim=1) if len(values) > 1 else values[0])]
 
     # ================================================================== curriculum in checkpoints
     def curriculum_state(self) -> dict:

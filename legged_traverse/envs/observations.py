@@ -108,7 +108,7 @@ class ObservationGroup:
         if scale is not None:
             x = x * scale
         if noise is not None:
-            x = x + (2.0 * self._unit_noise(parts) - 1.0) * noise
+            x = x + self._unit_noise(parts) * noise
         return torch.clip(x, -self.clip, self.clip)
 
     def _column_factors(self, dims: list[int], device) -> tuple[torch.Tensor | None, torch.Tensor | None]:
@@ -123,10 +123,10 @@ class ObservationGroup:
         return (None if bool((scale == 1.0).all()) else scale), (noise if bool((noise > 0.0).any()) else None)
 
     def _unit_noise(self, parts: list[torch.Tensor]) -> torch.Tensor:
-        """U(0, 1) for the columns of noisy terms, 0 for the others: one draw, split term by term (n, dim)."""
+        """U(-1, 1) for the columns of noisy terms, 0 for the others: one draw, split term by term (n, dim)."""
         n = parts[0].shape[0]
         sizes = [p.shape[1] for t, p in zip(self.terms, parts, strict=True) if self._noise[t] > 0.0]
-        flat = torch.rand(n * sum(sizes), device=parts[0].device)
+        flat = torch.empty(n * sum(sizes), device=parts[0].device).uniform_(-1.0, 1.0)
         noisy = iter(flat.split([n * d for d in sizes]))
         columns = [
             next(noisy).view(n, p.shape[1]) if self._noise[t] > 0.0 else self._zero.expand(n, p.shape[1])

@@ -6,15 +6,18 @@ iteration, so rsl-rl's logger averages nothing it need not).
 
 Two kinds of statistic:
 
-- episode statistics, weighted: ``add(group, weights, values)`` adds ``weights @ values`` (weights (g, n) over envs,
-  values (n, k)) and the weights' sums, and the booked value of row ``r``, column ``c`` is the weighted mean; a row
-  that got no weight since the last booking repeats its last booked mean (0 before any);
-- step statistics: ``add_step(names, values)`` adds one value per name per step, booked as the mean per step.
+- episode statistics, weighted: :meth:`RunningLog.add` takes blocks ``(names, weights, values)`` — weights (g, n)
+  over the envs, values (n, k), names (g lists of k) — and the booked value of a block's row ``r``, column ``c`` is
+  the weighted mean of that column over the envs; a row that got no weight since the last booking repeats its last
+  booked means (0 before any). All blocks of a call are summed in one matrix product;
+- step statistics: :meth:`RunningLog.add_step` adds one value per name per step, booked as the mean per step.
 """
 
 from __future__ import annotations
 
 import torch
+
+Block = tuple[list[list[str]], torch.Tensor, torch.Tensor]  # names (g lists of k), weights (g, n), values (n, k)
 
 
 class RunningLog:
@@ -26,30 +29,25 @@ class RunningLog:
 
     def __init__(self, device) -> None:
         self.device = device
-        self._groups: dict[str, dict] = {}
+        self._layout: list[tuple[list[list[str]], slice, slice]] | None = None
+        self._sum = self._weight = self._held = None
         self._step_names: list[str] | None = None
         self._step_sum: torch.Tensor | None = None
 
-    def add(self, group: str, names: list[list[str]], weights: torch.Tensor, values: torch.Tensor) -> None:
-        """Add weighted per-env values to ``group``.
-
-        Args:
-            group: The group's key (its names must stay the same from call to call).
-            names: The logged name of each (row, column). Shape: (g, k) as nested lists.
-            weights: Each env's weight in each row, e.g. a finished-episode mask as floats. Shape: (g, n).
-            values: Per-env values. Shape: (n, k).
-        """
-        g = self._groups.get(group)
-        if g is None:
-            rows, cols = weights.shape[0], values.shape[1]
-            g = self._groups[group] = {
-                "names": names,
-                "sum": torch.zeros(rows, cols, device=self.device),
-                "weight": torch.zeros(rows, 1, device=self.device),
-                "held": torch.zeros(rows, cols, device=self.device),
-            }
-        g["sum"].add_(weights @ values)
-        g["weight"].add_(weights.sum(dim=1, keepdim=True))
+    def add(self, blocks: list[Block]) -> None:
+        """Add the weighted per-env values of every block (the same blocks, in the same order, at every call)."""
+        weights = torch.cat([w for _, w, _ in blocks], dim=0)
+        values = torch.cat([v for _, _, v in blocks], dim=1)
+        if self._layout is None:
+            self._layout, row, col = [], 0, 0
+            for names, w, v in blocks:
+                self._layout.append((names, slice(row, row + w.shape[0]), slice(col, col + v.shape[1])))
+                row, col = row + w.shape[0], col + v.shape[1]
+            self._sum = torch.zeros(row, col, device=self.device)
+            self._weight = torch.zeros(row, 1, device=self.device)
+            self._held = torch.zeros(row, col, device=self.device)
+        self._sum.add_(weights @ values)  # every row with every column: the blocks are the diagonal
+        self._weight.add_(weights.sum(dim=1, keepdim=True))
 
     def add_step(self, names: list[str], values: torch.Tensor) -> None:
         """Add one step's value of each statistic in ``names`` (the same names at every call). Shape: (k,)."""
@@ -63,13 +61,13 @@ class RunningLog:
         The caller counts the steps (on the host: the sums may be added inside a replayed CUDA graph).
         """
         out: dict[str, torch.Tensor] = {}
-        for g in self._groups.values():
-            w = g["weight"]
-            g["held"] = torch.where(w > 0, g["sum"] / w.clamp(min=1e-12), g["held"])
-            for row_names, row in zip(g["names"], g["held"].unbind(0), strict=True):
-                out.update(zip(row_names, row.unbind(0), strict=True))
-            g["sum"].zero_()
-            w.zero_()
+        if self._layout is not None:
+            self._held = torch.where(self._weight > 0, self._sum / self._weight.clamp(min=1e-12), self._held)
+            for names, rows, cols in self._layout:
+                for row_names, row in zip(names, self._held[rows, cols].unbind(0), strict=True):
+                    out.update(zip(row_names, row.unbind(0), strict=True))
+            self._sum.zero_()
+            self._weight.zero_()
         if self._step_sum is not None and steps > 0:
             out.update(zip(self._step_names, (self._step_sum / steps).unbind(0), strict=True))
             self._step_sum.zero_()

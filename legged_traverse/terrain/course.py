@@ -74,6 +74,8 @@ class ObstacleCourse:
         self.level = torch.randint(0, int(c.max_init_level) + 1, (num_envs,), device=device)
         self.side = torch.ones(num_envs, device=device)
         self._parked_center = torch.tensor(PARKED_CENTER, device=device)
+        self._one, self._minus_one = torch.ones((), device=device), -torch.ones((), device=device)
+        self._one_level, self._minus_one_level = self._one.long(), self._minus_one.long()
         self._parked_half = torch.tensor(PARKED_HALF, device=device)
         self.type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
         self._type_count = self.type_onehot.sum(dim=1).clamp(min=1.0)  # envs per type (fixed)
@@ -127,7 +129,7 @@ class ObstacleCourse:
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         n, mask = self.num_envs, env_mask(envs, self.num_envs)
-        drawn = torch.where(torch.rand(n, device=self.device) < 0.5, -1.0, 1.0)
+        drawn = torch.where(torch.rand(n, device=self.device) < 0.5, self._minus_one, self._one)
         torch.where(mask, drawn, self.side, out=self.side)
         row = self._row_of_type + 2 * self.level + (self.side > 0)
         keep = mask.view(n, 1, 1)
@@ -153,11 +155,10 @@ class ObstacleCourse:
         travelled, commanded = per_env(envs, travelled, self.num_envs), per_env(envs, commanded, self.num_envs)
         moving = commanded > 1e-3
         up = travelled > float(self.cfg.travel_fraction_up) * commanded
-        step = torch.where(up, 1, -1) * moving
-        new = self.level + step
+        new = self.level + torch.where(up, self._one_level, self._minus_one_level) * moving
         overflow = new >= self.num_levels
         new = torch.where(overflow, torch.randint_like(new, 0, self.num_levels), new.clamp(min=0))
-        self.level.copy_(torch.where(mask, new, self.level))
+        torch.where(mask, new, self.level, out=self.level)
 
     def state_dict(self) -> dict:
         """The curriculum's progress (each env's type and level, and the type names), for checkpoints."""

@@ -91,6 +91,7 @@ class LeggedTraverse(LeggedRobot):
         self.goal_crossed = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # first crossed this step
         self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
         self.stall_time = torch.zeros(self.num_envs, device=dev)  # [s] commanded to walk since then
+        self._fell = torch.zeros(self.num_envs, device=dev)  # 1 where the episode ending now ended early (float)
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
 
     # ------------------------------------------------------------------ state
@@ -114,8 +115,8 @@ class LeggedTraverse(LeggedRobot):
 
     def _clear_sensors(self, mask: torch.Tensor) -> None:
         super()._clear_sensors(mask)
-        self.link_obstacle_force.masked_fill_(mask.unsqueeze(1), 0.0)
-        self.collision_labels.masked_fill_(mask.unsqueeze(1), False)
+        for derived in (self.link_obstacle_force, self.collision_labels):
+            derived.masked_fill_(mask.unsqueeze(1), 0)
 
     def _write_host_settings(self) -> None:
         super()._write_host_settings()
@@ -135,20 +136,20 @@ class LeggedTraverse(LeggedRobot):
     def _update_state(self) -> None:
         super()._update_state()
         speed = torch.norm(self.commands[:, :2], dim=1)
-        self.commanded_distance += speed * self.policy_dt
+        self.commanded_distance.add_(speed, alpha=self.policy_dt)
         o = self.cfg.obstacles
         progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(o.stall_progress)
         put_rows(progressed, self.base_pos[:, 0], self.stall_anchor_x)
-        walking = speed > self.cfg.commands.small_command_threshold
-        self.stall_time.masked_fill_(progressed | ~walking, 0.0)
-        self.stall_time += self.policy_dt * walking
+        threshold = self.cfg.commands.small_command_threshold
+        self.stall_time.masked_fill_(progressed | (speed <= threshold), 0.0)
+        self.stall_time.add_(speed > threshold, alpha=self.policy_dt)  # the clock runs while commanded to walk
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
 
     def _step_metrics(self) -> dict[str, torch.Tensor]:
         metrics = super()._step_metrics()
-        metrics["/collision/links_in_collision"] = self.collision_labels.float().sum(dim=1).mean()
+        metrics["/collision/links_in_collision"] = self.collision_labels.sum(dtype=torch.float) / self.num_envs
         return metrics
 
     def _book_log(self) -> dict[str, torch.Tensor]:
@@ -184,12 +185,10 @@ class LeggedTraverse(LeggedRobot):
 
     # ------------------------------------------------------------------ resets
     def _reset(self, envs: torch.Tensor) -> None:
-        """The base env's reset plus the curriculum and a new obstacle for ``envs`` (mask or ids)."""
+        """The base env's reset plus a new obstacle for ``envs`` (mask or ids); the curriculum is in ``_end_episodes``."""
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         mask = env_mask(envs, self.num_envs)
-        travelled = (self.sim.qpos[:, 0] - self.start_pos[:, 0]).clamp(min=0.0)
-        self.course.update_levels(mask, travelled, self._judged_distance())
         super()._reset(mask)
         self.course.rebuild(mask)
         self.penetrable_walls.redraw(mask)
@@ -200,17 +199,15 @@ class LeggedTraverse(LeggedRobot):
         self.stall_time.masked_fill_(mask, 0.0)
         self.passed_goal.masked_fill_(mask, False)
 
-    def _judged_distance(self) -> torch.Tensor:
+    def _judged_distance(self, fell: torch.Tensor) -> torch.Tensor:
         """The commanded distance a finished episode is judged against by the curriculum, for every env (n,).
 
-        A fall ends an episode early, so it is judged against what the whole episode would have asked for (the rest
-        at the last command): walking a metre and falling never counts as a pass. Envs that have not taken a step
-        (the reset at start-up) get 0, which leaves their level alone.
+        A fall ends an episode early (``fell``: (n,), 1 for an episode that ended before its time-out), so it is judged
+        against what the whole episode would have asked for (the rest at the last command): walking a metre and falling
+        never counts as a pass.
         """
         left = (self.max_episode_length - self.episode_length_buf).clamp(min=0) * self.policy_dt
-        fell = ~self.time_out_buf
-        rest = torch.norm(self.commands[:, :2], dim=1) * left * fell
-        return (self.commanded_distance + rest) * (self.episode_length_buf > 0)
+        return self.commanded_distance + torch.norm(self.commands[:, :2], dim=1) * left * fell
 
     def _write_slot_geometry(self, envs: torch.Tensor) -> None:
         """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms.
@@ -244,20 +241,27 @@ class LeggedTraverse(LeggedRobot):
             self._slots += (aabb[:, cols, 1],)
         return self._slots
 
-    def _log_finished_episodes(self, finished: torch.Tensor) -> None:
-        """The base env's episode statistics, each type's fall rate and the travel ratio.
+    def _end_episodes(self, finished: torch.Tensor) -> None:
+        """The curriculum judges the finished episodes (then the base env logs them)."""
+        travelled = (self.sim.qpos[:, 0] - self.start_pos[:, 0]).clamp(min=0.0)
+        self._fell = (~self.time_out_buf).float()  # ended before the time-out: a fall, or leaving the lane
+        self.course.update_levels(finished, travelled, self._judged_distance(self._fell))
+        super()._end_episodes(finished)
+
+    def _episode_log_blocks(self, finished: torch.Tensor) -> list:
+        """The base env's blocks, each type's fall rate and the travel ratio (after :meth:`_end_episodes` set ``_fell``).
 
         The fall rate of a type is the share of its finished episodes that ended before the time-out (a fall, or leaving
         the lane). The travel ratio is the distance made good over the distance commanded, among episodes that were
         commanded to go somewhere (a standing command has no ratio).
         """
-        super()._log_finished_episodes(finished)
-        names = [[f"/curriculum/fall_rate_{name}"] for name in self.course.names]
-        fell = (~self.time_out_buf).float().unsqueeze(1)
-        self.running_log.add("fall_rate", names, self.course.type_onehot * finished, fell)
-        moving = finished * (self.commanded_distance > MIN_COMMANDED_DISTANCE).float()
+        moving = finished * (self.commanded_distance > MIN_COMMANDED_DISTANCE)
         travel = torch.stack([self.sim.qpos[:, 0] - self.start_pos[:, 0], self.commanded_distance], dim=1)
-        self.running_log.add("travel", [["_travelled", "_commanded"]], moving.unsqueeze(0), travel)
+        fall_names = [[f"/curriculum/fall_rate_{name}"] for name in self.course.names]
+        return super()._episode_log_blocks(finished) + [
+            (fall_names, self.course.type_onehot * finished, self._fell.unsqueeze(1)),
+            ([["_travelled", "_commanded"]], moving.unsqueeze(0), travel),
+        ]
 
     # ------------------------------------------------------------------ inspection
     def place_robot(self, env_ids, pos, yaw=0.0, dof_pos=None) -> None:
