@@ -83,7 +83,7 @@ def test_captured_steps_equal_eager_steps_on_a_gpu(task):
         env.set_log_interval(8)
         g = torch.Generator(device="cuda").manual_seed(11)
         out = []
-        for i in range(40):
+        for _ in range(40):
             actions = 0.5 * torch.randn(env.num_envs, env.num_actions, device="cuda", generator=g)
             obs, rew, dones, extras = env.step(actions)
             out += [obs["policy"].clone(), rew.clone(), dones.clone(), env.sim.qpos.clone()]

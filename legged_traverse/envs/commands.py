@@ -5,7 +5,6 @@ from __future__ import annotations
 import torch
 
 
-
 def uniform(lo: float, hi: float, *shape: int, device=None) -> torch.Tensor:
     """Samples U(lo, hi) of the given shape, in one kernel."""
     return torch.empty(*shape, device=device).uniform_(float(lo), float(hi))

@@ -17,6 +17,8 @@ from tensordict import TensorDict
 
 from legged_traverse.envs import commands as cmd_fns
 from legged_traverse.envs import events
+from legged_traverse.envs.episode_logging import EpisodeLogging
+from legged_traverse.envs.model_indices import index_model
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
 from legged_traverse.envs.running_log import RunningLog
@@ -24,17 +26,17 @@ from legged_traverse.envs.step_graph import StepGraph
 from legged_traverse.envs.terminations import resolve_termination_terms
 from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
-from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
+from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.host_syncs import env_mask, put_rows
 from legged_traverse.utils.math import quat_rotate_inverse
-from legged_traverse.utils.views import selector, vector_rows
+from legged_traverse.utils.views import vector_rows
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
 DR_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm")
 
 
-class LeggedRobot(VecEnv):
+class LeggedRobot(EpisodeLogging, VecEnv):
     """Batched legged locomotion task.
 
     Args:
@@ -121,52 +123,7 @@ class LeggedRobot(VecEnv):
         apply_pd_law(m, c.control.stiffness, c.control.damping, c.control.clamp_targets_to_joint_range)
 
     def _init_indices(self) -> None:
-        m, c, dev = self.scene.model, self.cfg, self.device
-        if m.nu != self.num_actions:
-            raise ValueError(f"the model has {m.nu} actuators but env.num_actions = {self.num_actions}")
-        act_joints = m.actuator_trnid[:, 0]
-        self.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(j)) for j in act_joints]
-        self.qpos_idx = torch.tensor(m.jnt_qposadr[act_joints], device=dev, dtype=torch.long)
-        self.qvel_idx = torch.tensor(m.jnt_dofadr[act_joints], device=dev, dtype=torch.long)
-        unknown = sorted(set(c.init_state.default_joint_angles) - set(self.joint_names))
-        if unknown:
-            raise KeyError(f"init_state.default_joint_angles names unknown joints {unknown}")
-        self.default_dof_pos = torch.tensor(
-            [c.init_state.default_joint_angles.get(n, 0.0) for n in self.joint_names], device=dev
-        ).unsqueeze(0)
-        rng = torch.tensor(m.jnt_range[act_joints], device=dev, dtype=torch.float)
-        mid, half = rng.mean(dim=1), 0.5 * (rng[:, 1] - rng[:, 0]) * c.rewards.soft_dof_pos_limit
-        self.dof_pos_soft_limits = torch.stack([mid - half, mid + half], dim=1)  # (num_actions, 2)
-
-        links = list(c.asset.link_bodies)
-        self.link_names = links
-
-        def select(patterns: list[str]) -> torch.Tensor:
-            return torch.tensor(
-                [i for i, n in enumerate(links) if any(p in n for p in patterns)], device=dev, dtype=torch.long
-            )
-
-        self.feet_idx = torch.tensor([links.index(f) for f in c.asset.foot_bodies], device=dev, dtype=torch.long)
-        self.feet_body_ids = torch.tensor(body_ids(m, list(c.asset.foot_bodies)), device=dev, dtype=torch.long)
-        hips = list(getattr(c.asset, "hip_joints", []))
-        unknown_hips = [h for h in hips if h not in self.joint_names]
-        if unknown_hips:
-            raise KeyError(f"asset.hip_joints names unknown joints {unknown_hips}")
-        self.hip_dof_idx = torch.tensor([self.joint_names.index(h) for h in hips], device=dev, dtype=torch.long)
-        self.penalized_idx = select(list(c.asset.penalize_contacts_on))
-        self.termination_idx = select(list(c.asset.terminate_after_contacts_on))
-        adr = torch.tensor(self.scene.floor_contacts.adr, device=dev, dtype=torch.long)
-        self.floor_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)  # (num_links, 3)
-        self.base_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, links[0]) if links else 1
-        self.nominal_base_mass = float(m.body_mass[self.base_body])
-        self.nominal_base_ipos = torch.tensor(m.body_ipos[self.base_body], device=dev, dtype=torch.float)
-        self.nominal_friction = torch.tensor(m.geom_friction[:, 0], device=dev, dtype=torch.float)
-        # the same selections as slices where consecutive (views: no kernel per read)
-        self._dof_q, self._dof_v = selector(self.qpos_idx, dev), selector(self.qvel_idx, dev)
-        self._penalized, self._feet = selector(self.penalized_idx, dev), selector(self.feet_idx, dev)
-        self._feet_bodies = selector(self.feet_body_ids, dev)
-        axes = torch.tensor([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], device=dev)  # gravity, world x, y
-        self._world_axes = axes.expand(self.num_envs, 3, 3)
+        index_model(self)
 
     def _init_buffers(self) -> None:
         n, a, dev = self.num_envs, self.num_actions, self.device
@@ -293,16 +250,6 @@ class LeggedRobot(VecEnv):
         self.last_torques.copy_(self.torques)
         self.obs = self._compute_observations()
         self._fresh = None  # a reset outside a step draws anew
-
-    def set_log_interval(self, steps: int) -> None:
-        """Book the logged statistics into ``extras["log"]`` once per ``steps`` steps (the runner: once per iteration).
-
-        Between bookings ``extras["log"]`` is empty; the statistics are summed on the device meanwhile. 1 (the default)
-        books at every step.
-        """
-        if int(steps) < 1:
-            raise ValueError(f"the log interval must be at least one step, got {steps}")
-        self.log_interval, self._steps_since_booking = int(steps), 0
 
     def check_health(self) -> None:
         """Read the physics health flags on the host.
@@ -457,26 +404,6 @@ class LeggedRobot(VecEnv):
         """Each reward term's scaled sum over the episode so far, by name (views of ``episode_reward_sums``)."""
         return dict(zip(self.reward_terms, self.episode_reward_sums.unbind(dim=1), strict=True))
 
-    def _step_metrics(self) -> dict[str, torch.Tensor]:
-        """This step's logged metrics, each a 0-d tensor (averaged over the steps between bookings)."""
-        err = torch.norm(self.commands[:, :2] - self.base_lin_vel[:, :2], dim=1)
-        return {"/metrics/lin_vel_error": err.mean(), "/sim/nonfinite_worlds": self.nonfinite_buf.sum(dtype=torch.float)}
-
-    def _log_step(self) -> None:
-        metrics = self._step_metrics()
-        self.running_log.add_step(list(metrics), torch.stack(list(metrics.values())))
-
-    def _book_log(self) -> dict[str, torch.Tensor]:
-        """The statistics since the last booking (:class:`RunningLog`), for ``extras["log"]``.
-
-        Names without a slash are logged under ``Episode/`` by rsl-rl.
-        """
-        log = self.running_log.book(self._steps_since_booking)
-        self._steps_since_booking = 0
-        log["nonfinite_resets_total"] = self.nonfinite_total.float()
-        log["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
-        return log
-
     def _compute_observations(self) -> TensorDict:
         groups = {name: g.compute(self) for name, g in self.obs_groups.items()}
         if self.history_length:
@@ -552,34 +479,6 @@ class LeggedRobot(VecEnv):
         """The reset events of ``cfg.events`` (new friction, base mass, CoM, motor strength, ...) for ``mask``."""
         for e in self.reset_events:
             e.fn(self, mask)
-
-    def _end_episodes(self, finished: torch.Tensor) -> None:
-        """What the episodes that end now leave behind: their statistics, in the log.
-
-        Args:
-            finished: The envs whose episode ends now (a reset's envs less those that have not taken a step, as at
-                start-up). Shape: (n,), bool.
-        """
-        self.running_log.add(self._episode_log_blocks(finished.float()))
-
-    def _episode_log_blocks(self, finished: torch.Tensor) -> list:
-        """The finished episodes' statistics as :class:`RunningLog` blocks, booked as means over them.
-
-        Each reward term's episode sum per second of the full episode length (``rew_<term>``), and the share of the
-        episodes that each termination term ended. Tasks add blocks of their own.
-
-        Args:
-            finished: 1 for an env whose episode finishes now, else 0. Shape: (n,), float.
-        """
-        names = [f"rew_{k}" for k in self.reward_terms]
-        values = [self.episode_reward_sums / self.max_episode_length_s]
-        if self.termination_terms:
-            terms = [term for term, _ in self.termination_terms.values()]
-            names += [term.episode_key for term in terms]
-            values.append(torch.stack([getattr(self, term.buffer) for term in terms], dim=1).float())
-        if not names:
-            return []
-        return [([names], finished.unsqueeze(0), torch.cat(values, dim=1) if len(values) > 1 else values[0])]
 
     # ================================================================== curriculum in checkpoints
     def curriculum_state(self) -> dict:

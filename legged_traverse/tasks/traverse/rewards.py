@@ -12,7 +12,8 @@ command sampler) and returns a fresh tensor of shape (num_envs,). Penalties
 are returned positive; the sign lives in the config scale (e.g. Table III's −0.5 for Hip Position).
 
 State read here, beyond that of the base terms:
-    ``base_yaw`` (n,) the heading of ``base_quat`` [rad]; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order FL, FR, RL, RR;
+    ``base_yaw`` (n,) the heading of ``base_quat`` [rad]; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order
+    FL, FR, RL, RR;
     ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
     ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.

@@ -185,7 +185,7 @@ class LeggedTraverse(LeggedRobot):
 
     # ------------------------------------------------------------------ resets
     def _reset(self, envs: torch.Tensor) -> None:
-        """The base env's reset plus a new obstacle for ``envs`` (mask or ids); the curriculum is in ``_end_episodes``."""
+        """The base env's reset plus a new obstacle for ``envs`` (mask or ids); the curriculum: ``_end_episodes``."""
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         mask = env_mask(envs, self.num_envs)
@@ -249,7 +249,7 @@ class LeggedTraverse(LeggedRobot):
         super()._end_episodes(finished)
 
     def _episode_log_blocks(self, finished: torch.Tensor) -> list:
-        """The base env's blocks, each type's fall rate and the travel ratio (after :meth:`_end_episodes` set ``_fell``).
+        """The base env's blocks, each type's fall rate and the travel ratio (``_end_episodes`` set ``_fell``).
 
         The fall rate of a type is the share of its finished episodes that ended before the time-out (a fall, or leaving
         the lane). The travel ratio is the distance made good over the distance commanded, among episodes that were
