@@ -233,6 +233,7 @@ class LeggedRobotCfgPPO:
         run_name = ""
         logger = "tensorboard"
         check_for_nan = True
+        tf32 = True  # on CUDA: TF32 matmuls in the learning loop (rsl-rl: torch's default, off); an A/B is owed
         obs_groups = {"actor": ["policy"], "critic": ["policy", "privileged", "base_velocity"]}
         # resume
         resume = False

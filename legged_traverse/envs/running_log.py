@@ -43,16 +43,19 @@ class RunningLog:
             for names, w, v in blocks:
                 self._layout.append((names, slice(row, row + w.shape[0]), slice(col, col + v.shape[1])))
                 row, col = row + w.shape[0], col + v.shape[1]
-            self._sum = torch.zeros(row, col, device=self.device)
-            self._weight = torch.zeros(row, 1, device=self.device)
-            self._held = torch.zeros(row, col, device=self.device)
+            with torch.inference_mode(False):  # normal tensors, also when the first call runs in inference mode
+                self._sum = torch.zeros(row, col, device=self.device)
+                self._weight = torch.zeros(row, 1, device=self.device)
+                self._held = torch.zeros(row, col, device=self.device)
         self._sum.add_(weights @ values)  # every row with every column: the blocks are the diagonal
         self._weight.add_(weights.sum(dim=1, keepdim=True))
 
     def add_step(self, names: list[str], values: torch.Tensor) -> None:
         """Add one step's value of each statistic in ``names`` (the same names at every call). Shape: (k,)."""
         if self._step_sum is None:
-            self._step_names, self._step_sum = list(names), torch.zeros_like(values)
+            with torch.inference_mode(False):  # a normal tensor, also when the first step runs in inference mode
+                self._step_sum = torch.zeros(values.shape, device=self.device)
+            self._step_names = list(names)
         self._step_sum.add_(values)
 
     def book(self, steps: int) -> dict[str, torch.Tensor]:

@@ -37,7 +37,7 @@ def _sync(device: str) -> None:
         torch.cuda.synchronize()
 
 
-def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int) -> dict:
+def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int, step_graph: bool = False) -> dict:
     """Time ``task`` with ``num_envs`` envs on ``device``: physics alone, the bare robot, ``env.step`` and PPO.
 
     Args:
@@ -46,16 +46,20 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
         device: the torch device, e.g. ``"cuda:0"`` or ``"cpu"``.
         steps: env steps per timed phase.
         iterations: timed PPO iterations (after one untimed warm-up iteration).
+        step_graph: replay the post-physics part of the step as a CUDA graph (``sim.cuda_graph_step``; CUDA only).
 
     Returns:
         The JSON line's fields (see the module docstring).
     """
     env_cfg, train_cfg = task_registry.make_cfgs(task)
     env_cfg.env.num_envs = num_envs
+    env_cfg.sim.cuda_graph_step = bool(step_graph)
     seed_everything(0)
     t0 = time.perf_counter()
     env = task_registry.make_env(task, env_cfg, device=device, verbose=False)
-    env.step(torch.zeros(num_envs, env.num_actions, device=device))  # compile + capture
+    warm = 1 + (env.step_graph.warmup + 1 if env.step_graph is not None else 0)
+    for _ in range(warm):  # compile, the physics graph's capture, the step graph's warm-up and capture
+        env.step(torch.zeros(num_envs, env.num_actions, device=device))
     env.check_health()  # from here on the steps leave the overflow flags to us
     _sync(device)
     setup_s = time.perf_counter() - t0
@@ -93,6 +97,7 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
         "card": card,
         "decimation": env.sim.options.decimation,
         "cuda_graph": env.sim.use_graph,
+        "step_graph": env.step_graph is not None,
         "setup_s": round(setup_s, 2),
         "physics_steps_per_s": round(physics),
         "env_steps_per_s_physics": round(physics / env.sim.options.decimation),
@@ -162,11 +167,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--device", default=None)
     p.add_argument("--steps", type=int, default=200, help="steps per timed phase")
     p.add_argument("--iterations", type=int, default=5, help="timed PPO iterations")
+    p.add_argument("--step_graph", action="store_true", help="replay the post-physics step as a CUDA graph")
     a = p.parse_args(argv)
     counts = _env_counts(a.num_envs)
     device = default_device(a.device)
     for n in counts:
-        print(json.dumps(benchmark(a.task, n, device, a.steps, a.iterations)), flush=True)
+        print(json.dumps(benchmark(a.task, n, device, a.steps, a.iterations, a.step_graph)), flush=True)
 
 
 def _env_counts(text: str) -> list[int]:

@@ -3,7 +3,8 @@
 #
 #   source .gpu_b/activate.sh && bash legged_traverse/scripts/speed_figures.sh
 #
-# 1. this tree's benchmark of go2_traverse (N1 envs, default 4096; "4096,16384" for both), 2. its per-section profile
+# 1. this tree's benchmark of go2_traverse (N1 envs, default 4096; "4096,16384" for both), eager and with the step
+# replayed as a CUDA graph (--step_graph), 2. its per-section profile
 # (profile_step, markdown), 3. the benchmark of an older tree in .gpu_old (e.g. `git archive 76797e3 legged_traverse
 # rsl_ext resources/robots setup.py | tar -x -C .gpu_old`, carried with .gpu_b) for the before/after ratio, 4. the bare
 # model probe (`cp ../shared/gpu/probe_bench.py .gpu_b/`). Files go to $OUT: card.txt, bench_new.jsonl,
@@ -19,6 +20,8 @@ run() {
   echo "$f: rc=$? after $((SECONDS - t0)) s"
 }
 run "${T1:-250}" bench_new.jsonl python -m legged_traverse.scripts.benchmark --task go2_traverse --num_envs "${N1:-4096}"
+run "${T1:-250}" bench_new.jsonl python -m legged_traverse.scripts.benchmark --task go2_traverse --num_envs "${N1:-4096}" \
+  --step_graph
 run "${T2:-120}" profile.md python -m legged_traverse.scripts.profile_step --task go2_traverse --num_envs 4096 --format md
 if [ -d .gpu_old ]; then
   (cd .gpu_old && export PYTHONPATH="/tmp/site:$PWD" && o="$(cd .. && realpath "$o")" &&

@@ -131,7 +131,7 @@ class ObstacleCourse:
         n, mask = self.num_envs, env_mask(envs, self.num_envs)
         drawn = torch.where(torch.rand(n, device=self.device) < 0.5, self._minus_one, self._one)
         torch.where(mask, drawn, self.side, out=self.side)
-        row = self._row_of_type + 2 * self.level + (self.side > 0)
+        row = torch.add(self._row_of_type, self.level, alpha=2) + (self.side > 0)
         keep = mask.view(n, 1, 1)
         torch.where(keep, self._box_centers[row], self.centers, out=self.centers)
         torch.where(keep, self._box_halves[row], self.halves, out=self.halves)

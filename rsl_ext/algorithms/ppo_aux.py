@@ -18,6 +18,8 @@ collision estimator (``actor.collision_estimator is None``, the "w/o Col" ablati
 
 from __future__ import annotations
 
+from itertools import chain
+
 import torch
 import torch.nn.functional as F
 from rsl_rl.algorithms import PPO
@@ -53,9 +55,22 @@ class PPOAux(PPO):
     """
 
     def __init__(
-        self, actor, critic, storage, aux_cfg: dict | None = None, reward_normalization: bool = False, **ppo_kwargs
+        self,
+        actor,
+        critic,
+        storage,
+        aux_cfg: dict | None = None,
+        reward_normalization: bool = False,
+        fused_optimizer: bool = True,
+        **ppo_kwargs,
     ) -> None:
         super().__init__(actor, critic, storage, **ppo_kwargs)
+        # On CUDA, Adam's fused kernel: one launch per step for every parameter instead of a few per tensor group,
+        # the same update up to rounding (rsl-rl builds the plain one)
+        self.fused_optimizer = bool(fused_optimizer) and torch.device(self.device).type == "cuda"
+        if self.fused_optimizer and type(self.optimizer) is torch.optim.Adam:
+            params = list(dict.fromkeys(chain(self.actor.parameters(), self.critic.parameters())))
+            self.optimizer = torch.optim.Adam(params, lr=self.learning_rate, fused=True)
         unknown = sorted(set(aux_cfg or {}) - set(DEFAULT_AUX))
         if unknown:
             raise KeyError(f"unknown aux_cfg key(s) {unknown}; known: {sorted(DEFAULT_AUX)}")
@@ -67,7 +82,8 @@ class PPOAux(PPO):
         self.has_collision_estimator = getattr(actor, "collision_estimator", True) is not None
         if not self.has_collision_estimator and float(self.aux_cfg["collision_coef"]) > 0:
             raise ValueError("the actor has no collision estimator: set aux_cfg.collision_coef = 0")
-        self.aux_optimizer = torch.optim.Adam(self.actor.parameters(), lr=float(self.aux_cfg["learning_rate"]))
+        aux_lr = float(self.aux_cfg["learning_rate"])
+        self.aux_optimizer = torch.optim.Adam(self.actor.parameters(), lr=aux_lr, fused=self.fused_optimizer or None)
         self.update_count = 0
         self.estimator_stats: dict[str, torch.Tensor] = {}
         self.reward_scaler = (
@@ -140,7 +156,7 @@ class PPOAux(PPO):
 
     def _aux_update(self) -> dict[str, float]:
         c = self.aux_cfg
-        sums: dict[str, float] = {}
+        sums: dict[str, torch.Tensor] = {}
         stats: dict[str, torch.Tensor] = {}
         count = 0
         for batch in self.storage.mini_batch_generator(int(c["num_mini_batches"]), int(c["num_epochs"])):
@@ -154,7 +170,7 @@ class PPOAux(PPO):
             _accumulate(sums, stats, losses, batch_stats)
             count += 1
         self.estimator_stats = stats
-        return {k: v / max(count, 1) for k, v in sums.items()}
+        return _means(sums, count)
 
     def estimator_metrics(self) -> dict[str, torch.Tensor]:
         """Estimator quality from the last auxiliary pass (empty before the first pass).
@@ -224,11 +240,20 @@ class PPOAux(PPO):
         return resumed
 
 
-def _accumulate(sums: dict[str, float], stats: dict[str, torch.Tensor], losses: dict, batch_stats: dict) -> None:
+def _accumulate(sums: dict[str, torch.Tensor], stats: dict[str, torch.Tensor], losses: dict, batch_stats: dict) -> None:
+    """Add one mini-batch's losses and statistics to the sums, on the device (no host sync per mini-batch)."""
     for k, v in losses.items():
-        sums[k] = sums.get(k, 0.0) + float(v.detach())
+        sums[k] = sums.get(k, 0.0) + v.detach()
     for k, v in batch_stats.items():
         stats[k] = stats.get(k, 0.0) + v
+
+
+def _means(sums: dict[str, torch.Tensor], count: int) -> dict[str, float]:
+    """The mean of each summed loss over ``count`` mini-batches, read from the device in one transfer."""
+    if not sums:
+        return {}
+    values = (torch.stack([torch.as_tensor(v, dtype=torch.float) for v in sums.values()]) / max(count, 1)).tolist()
+    return dict(zip(sums, values, strict=True))
 
 
 class _FusedAux:
@@ -245,7 +270,7 @@ class _FusedAux:
     def __init__(self, alg: PPOAux) -> None:
         self.alg = alg
         self.pending: torch.Tensor | None = None
-        self.sums: dict[str, float] = {}
+        self.sums: dict[str, torch.Tensor] = {}
         self.stats: dict[str, torch.Tensor] = {}
         self.count = 0
 
@@ -278,4 +303,4 @@ class _FusedAux:
     def summary(self) -> dict[str, float]:
         """Mean auxiliary losses over the mini-batches; the estimator statistics go to ``alg.estimator_stats``."""
         self.alg.estimator_stats = self.stats
-        return {k: v / max(self.count, 1) for k, v in self.sums.items()}
+        return _means(self.sums, self.count)

@@ -137,6 +137,11 @@ class LeggedRunnerMixin:
         past ``time_limit_s`` the iteration's checkpoint is saved and the loop ends.
         """
         self.remove_stale_temps()
+        if str(self.device).startswith("cuda"):
+            # TF32 matmuls: 10-bit-mantissa products, float32 sums; rsl-rl leaves torch's default (off)
+            torch.backends.cuda.matmul.allow_tf32 = torch.backends.cudnn.allow_tf32 = bool(self.cfg.get("tf32", True))
+        if hasattr(self.env, "set_log_interval"):  # the env books its log once per iteration, at its last step
+            self.env.set_log_interval(int(self.cfg["num_steps_per_env"]))
         deadline = time.monotonic() + float(self.time_limit_s) if self.time_limit_s else None
         plain_log = self.logger.log
 

@@ -92,6 +92,7 @@ class LeggedTraverse(LeggedRobot):
         self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
         self.stall_time = torch.zeros(self.num_envs, device=dev)  # [s] commanded to walk since then
         self._fell = torch.zeros(self.num_envs, device=dev)  # 1 where the episode ending now ended early (float)
+        self._travelled = torch.zeros(self.num_envs, device=dev)  # [m] along x, of the episode ending now
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
 
     # ------------------------------------------------------------------ state
@@ -243,20 +244,20 @@ class LeggedTraverse(LeggedRobot):
 
     def _end_episodes(self, finished: torch.Tensor) -> None:
         """The curriculum judges the finished episodes (then the base env logs them)."""
-        travelled = (self.sim.qpos[:, 0] - self.start_pos[:, 0]).clamp(min=0.0)
+        self._travelled = self.sim.qpos[:, 0] - self.start_pos[:, 0]  # along x since the start (may be < 0)
         self._fell = (~self.time_out_buf).float()  # ended before the time-out: a fall, or leaving the lane
-        self.course.update_levels(finished, travelled, self._judged_distance(self._fell))
+        self.course.update_levels(finished, self._travelled.clamp(min=0.0), self._judged_distance(self._fell))
         super()._end_episodes(finished)
 
     def _episode_log_blocks(self, finished: torch.Tensor) -> list:
-        """The base env's blocks, each type's fall rate and the travel ratio (``_end_episodes`` set ``_fell``).
+        """The base env's blocks, each type's fall rate and the travel ratio (from ``_end_episodes``' figures).
 
         The fall rate of a type is the share of its finished episodes that ended before the time-out (a fall, or leaving
         the lane). The travel ratio is the distance made good over the distance commanded, among episodes that were
         commanded to go somewhere (a standing command has no ratio).
         """
         moving = finished * (self.commanded_distance > MIN_COMMANDED_DISTANCE)
-        travel = torch.stack([self.sim.qpos[:, 0] - self.start_pos[:, 0], self.commanded_distance], dim=1)
+        travel = torch.stack([self._travelled, self.commanded_distance], dim=1)
         fall_names = [[f"/curriculum/fall_rate_{name}"] for name in self.course.names]
         return super()._episode_log_blocks(finished) + [
             (fall_names, self.course.type_onehot * finished, self._fell.unsqueeze(1)),
