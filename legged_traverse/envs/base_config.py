@@ -193,6 +193,9 @@ class LeggedRobotCfg:
         nconmax = 48  # contacts per world (pooled over worlds)
         njmax = 256  # constraint rows per world
         use_cuda_graph = True  # on CUDA devices
+        # Also replay the torch part of a step after the physics as a CUDA graph (legged_traverse/envs/step_graph.py),
+        # on CUDA devices. Off until tests/test_step_graph.py's GPU comparison with the eager step has run on a card.
+        cuda_graph_step = False
         overflow_check_interval = 24  # env steps between reads of the overflow flags (a host sync)
 
 
@@ -230,6 +233,7 @@ class LeggedRobotCfgPPO:
         run_name = ""
         logger = "tensorboard"
         check_for_nan = True
+        tf32 = True  # on CUDA: TF32 matmuls in the learning loop (rsl-rl: torch's default, off); an A/B is owed
         obs_groups = {"actor": ["policy"], "critic": ["policy", "privileged", "base_velocity"]}
         # resume
         resume = False

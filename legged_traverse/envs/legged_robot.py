@@ -17,21 +17,26 @@ from tensordict import TensorDict
 
 from legged_traverse.envs import commands as cmd_fns
 from legged_traverse.envs import events
+from legged_traverse.envs.episode_logging import EpisodeLogging
+from legged_traverse.envs.model_indices import index_model
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
+from legged_traverse.envs.running_log import RunningLog
+from legged_traverse.envs.step_graph import StepGraph
 from legged_traverse.envs.terminations import resolve_termination_terms
 from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
-from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
+from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.utils.config import class_to_dict
-from legged_traverse.utils.host_syncs import env_mask
-from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
+from legged_traverse.utils.host_syncs import env_mask, put_rows
+from legged_traverse.utils.math import quat_rotate_inverse
+from legged_traverse.utils.views import vector_rows
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
 DR_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm")
 
 
-class LeggedRobot(VecEnv):
+class LeggedRobot(EpisodeLogging, VecEnv):
     """Batched legged locomotion task.
 
     Args:
@@ -71,6 +76,9 @@ class LeggedRobot(VecEnv):
         self.reward_terms = resolve_reward_terms(
             class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)
         )
+        self._reward_scales = torch.tensor([scale for _, scale in self.reward_terms.values()], device=self.device)
+        # (n, terms): each term's scaled reward summed over the episode so far; episode_sums gives it by name
+        self.episode_reward_sums = torch.zeros(self.num_envs, len(self.reward_terms), device=self.device)
         if verbose:
             print(format_reward_table(self.reward_terms, self.policy_dt))
         self.obs_groups = self._make_observation_groups()
@@ -78,6 +86,8 @@ class LeggedRobot(VecEnv):
         self.reset_idx(torch.arange(self.num_envs, device=self.device))
         self._read_physics_state()
         self.obs = self._compute_observations()
+        on_gpu_graph = self.device.type == "cuda" and bool(getattr(cfg.sim, "cuda_graph_step", False))
+        self.step_graph = StepGraph(self._post_physics_step) if on_gpu_graph else None
 
     # ================================================================== set-up
     def _validate_cfg(self) -> None:
@@ -113,60 +123,26 @@ class LeggedRobot(VecEnv):
         apply_pd_law(m, c.control.stiffness, c.control.damping, c.control.clamp_targets_to_joint_range)
 
     def _init_indices(self) -> None:
-        m, c, dev = self.scene.model, self.cfg, self.device
-        if m.nu != self.num_actions:
-            raise ValueError(f"the model has {m.nu} actuators but env.num_actions = {self.num_actions}")
-        act_joints = m.actuator_trnid[:, 0]
-        self.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(j)) for j in act_joints]
-        self.qpos_idx = torch.tensor(m.jnt_qposadr[act_joints], device=dev, dtype=torch.long)
-        self.qvel_idx = torch.tensor(m.jnt_dofadr[act_joints], device=dev, dtype=torch.long)
-        unknown = sorted(set(c.init_state.default_joint_angles) - set(self.joint_names))
-        if unknown:
-            raise KeyError(f"init_state.default_joint_angles names unknown joints {unknown}")
-        self.default_dof_pos = torch.tensor(
-            [c.init_state.default_joint_angles.get(n, 0.0) for n in self.joint_names], device=dev
-        ).unsqueeze(0)
-        rng = torch.tensor(m.jnt_range[act_joints], device=dev, dtype=torch.float)
-        mid, half = rng.mean(dim=1), 0.5 * (rng[:, 1] - rng[:, 0]) * c.rewards.soft_dof_pos_limit
-        self.dof_pos_soft_limits = torch.stack([mid - half, mid + half], dim=1)  # (num_actions, 2)
-
-        links = list(c.asset.link_bodies)
-        self.link_names = links
-
-        def select(patterns: list[str]) -> torch.Tensor:
-            return torch.tensor(
-                [i for i, n in enumerate(links) if any(p in n for p in patterns)], device=dev, dtype=torch.long
-            )
-
-        self.feet_idx = torch.tensor([links.index(f) for f in c.asset.foot_bodies], device=dev, dtype=torch.long)
-        self.feet_body_ids = torch.tensor(body_ids(m, list(c.asset.foot_bodies)), device=dev, dtype=torch.long)
-        hips = list(getattr(c.asset, "hip_joints", []))
-        unknown_hips = [h for h in hips if h not in self.joint_names]
-        if unknown_hips:
-            raise KeyError(f"asset.hip_joints names unknown joints {unknown_hips}")
-        self.hip_dof_idx = torch.tensor([self.joint_names.index(h) for h in hips], device=dev, dtype=torch.long)
-        self.penalized_idx = select(list(c.asset.penalize_contacts_on))
-        self.termination_idx = select(list(c.asset.terminate_after_contacts_on))
-        adr = torch.tensor(self.scene.floor_contacts.adr, device=dev, dtype=torch.long)
-        self.floor_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)  # (num_links, 3)
-        self.base_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, links[0]) if links else 1
-        self.nominal_base_mass = float(m.body_mass[self.base_body])
-        self.nominal_base_ipos = torch.tensor(m.body_ipos[self.base_body], device=dev, dtype=torch.float)
-        self.nominal_friction = torch.tensor(m.geom_friction[:, 0], device=dev, dtype=torch.float)
+        index_model(self)
 
     def _init_buffers(self) -> None:
         n, a, dev = self.num_envs, self.num_actions, self.device
         z = lambda *shape, dtype=torch.float: torch.zeros(*shape, device=dev, dtype=dtype)  # noqa: E731
-        self.actions, self.last_actions = z(n, a), z(n, a)
-        self.last_dof_vel, self.last_torques = z(n, a), z(n, a)
+        # the per-env float buffers that a reset zeroes, as views of one block (one kernel to zero them)
+        self._zeroed_at_reset = z(n, 4 * a + len(self.cfg.asset.foot_bodies))
+        self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time = (
+            self._zeroed_at_reset.split([a, a, a, a, len(self.cfg.asset.foot_bodies)], dim=1)
+        )
         self.commands = z(n, 4)
         self.num_feet = len(self.cfg.asset.foot_bodies)
-        self.feet_air_time, self.feet_air_time_at_touchdown = z(n, self.num_feet), z(n, self.num_feet)
+        self.feet_air_time_at_touchdown = z(n, self.num_feet)
         self.feet_first_contact = z(n, self.num_feet)
         self.last_feet_contact = z(n, self.num_feet, dtype=torch.bool)
         self.feet_pos, self.last_feet_pos = z(n, self.num_feet, 3), z(n, self.num_feet, 3)
         self.feet_vel = z(n, self.num_feet, 3)  # finite difference over one policy step; zero on an episode's first
-        self.feet_pos_fresh = torch.ones(n, dtype=torch.bool, device=dev)
+        # envs whose next step starts afresh (reset, or placed): their feet velocity and their observation history
+        self._fresh_flags = torch.ones(n, 2, dtype=torch.bool, device=dev)
+        self.feet_pos_fresh, self.history_fresh = self._fresh_flags.unbind(1)
         self.episode_length_buf = z(n, dtype=torch.long)
         self.reset_buf, self.time_out_buf = z(n, dtype=torch.bool), z(n, dtype=torch.bool)
         self.nonfinite_buf = z(n, dtype=torch.bool)
@@ -174,8 +150,9 @@ class LeggedRobot(VecEnv):
         self.epa_dropped_total = z((), dtype=torch.long)  # worlds where EPA dropped a contact, summed over checks
         self.rew_buf = z(n)
         self.common_step_counter = 0
-        self.episode_sums: dict[str, torch.Tensor] = {}
-        self.extras: dict = {}
+        self.running_log = RunningLog(dev)
+        self.log_interval, self._steps_since_booking = 1, 0
+        self.extras: dict = {"time_outs": self.time_out_buf, "log": {}}
         for name, nominal in events.nominal_draws(n, a, dev).items():  # dr_friction, ...: the privileged group
             setattr(self, name, nominal)
         self.event_terms = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
@@ -186,13 +163,22 @@ class LeggedRobot(VecEnv):
         self._run_reset_events(torch.ones(n, dtype=torch.bool, device=dev))
         init = self.cfg.init_state
         self.init_qpos_root = torch.tensor(list(init.pos) + list(init.rot), device=dev, dtype=torch.float)
-        self.safe_qpos = torch.zeros(1, self.scene.model.nq, device=dev)  # where a non-finite world is put back
-        self.safe_qpos[:, :7] = self.init_qpos_root
-        self.safe_qpos[:, self.qpos_idx] = self.default_dof_pos
+        self._qpos_start = torch.zeros(1, self.scene.model.nq, device=dev)  # root at init_state, joints at default
+        self._qpos_start[:, :7] = self.init_qpos_root
+        self._qpos_start[:, self.qpos_idx] = self.default_dof_pos
+        self.safe_qpos = self._qpos_start  # where a non-finite world is put back
         self.termination_terms = resolve_termination_terms(class_to_dict(self.cfg.terminations))
         for term, _ in self.termination_terms.values():  # each term's latest result, e.g. tilt_fall_buf
             setattr(self, term.buffer, z(n, dtype=torch.bool))
+        self._time_out_terms = torch.tensor([t.time_out for t, _ in self.termination_terms.values()], device=dev)
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
+        c, init = self.cfg.commands, self.cfg.init_state
+        self.command_sampler = cmd_fns.CommandSampler(c.ranges, c.small_command_threshold, dev)
+        (lo, hi), v = init.dof_pos_reset_scale, float(init.base_vel_reset)
+        full = lambda k, value: torch.full((k,), float(value), device=dev)  # noqa: E731
+        self._draw_low = torch.cat([self.command_sampler.low, full(a, lo), full(6, -v)])
+        self._draw_span = torch.cat([self.command_sampler.span, full(a, hi - lo), full(6, 2 * v)])
+        self._fresh: torch.Tensor | None = None  # this step's draws (_fresh_draws), made at most once per step
 
     def _make_observation_groups(self) -> dict[str, ObservationGroup]:
         spec = class_to_dict(self.cfg.observations)
@@ -205,7 +191,6 @@ class LeggedRobot(VecEnv):
         if self.history_length and "policy" not in spec:
             raise KeyError("observations.history_length needs a 'policy' group to stack")
         self.history = None  # (num_envs, history_length, policy_dim), filled on first use
-        self.history_fresh = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
         return {
             name: ObservationGroup(name, list(terms), self.cfg, noisy=name in noisy) for name, terms in spec.items()
         }
@@ -226,27 +211,45 @@ class LeggedRobot(VecEnv):
             ``(observations, rewards, dones, extras)``: rsl-rl's VecEnv step tuple.
         """
         clip = self.cfg.normalization.clip_actions
-        self.actions = torch.clip(actions.to(self.device), -clip, clip)
-        self.sim.ctrl.copy_(self.default_dof_pos + self.cfg.control.action_scale * self.actions)
+        torch.clip(actions.to(self.device), -clip, clip, out=self.actions)
+        torch.add(self.default_dof_pos, self.actions * self.cfg.control.action_scale, out=self.sim.ctrl)
         self.sim.step()
-        self._guard_physics()
-
-        self.episode_length_buf += 1
         self.common_step_counter += 1
+        self._write_host_settings()
+        (self.step_graph or self._post_physics_step)()
+        if not self._health_checked_by_caller:
+            interval = int(self.cfg.sim.overflow_check_interval)
+            if interval > 0 and self.common_step_counter % interval == 0:
+                self._read_health()
+        self.extras["time_outs"] = self.time_out_buf
+        self._steps_since_booking += 1
+        booked = self._steps_since_booking >= self.log_interval
+        self.extras["log"] = self._book_log() if booked else {}
+        return self.obs, self.rew_buf, self.reset_buf, self.extras
+
+    def _post_physics_step(self) -> None:
+        """Everything of a step after the physics, through the resets to the next observations.
+
+        It changes no state on the host and makes no host sync, and every buffer it writes is written in place or
+        made anew at the same address (the same ops on the same shapes at every step): what a replayed CUDA graph
+        needs.
+        """
+        self._guard_physics()
+        self.episode_length_buf += 1
         self._read_physics_state()
         self._update_state()
         self._apply_events()
         self._check_termination()
         self._compute_reward()
-
-        self.extras = {"time_outs": self.time_out_buf.clone(), "log": self._step_log()}
-        self.reset_idx(self.reset_buf)  # a mask: no host sync, whether or not any env finished
-        self._read_physics_state()
+        self._log_step()
+        self._reset(self.reset_buf)  # a mask: no host sync, whether or not any env finished
+        self._read_joint_state()
+        self._clear_sensors(self.reset_buf)
         self.last_actions.copy_(self.actions)
         self.last_dof_vel.copy_(self.dof_vel)
         self.last_torques.copy_(self.torques)
         self.obs = self._compute_observations()
-        return self.obs, self.rew_buf, self.reset_buf, self.extras
+        self._fresh = None  # a reset outside a step draws anew
 
     def check_health(self) -> None:
         """Read the physics health flags on the host.
@@ -272,43 +275,68 @@ class LeggedRobot(VecEnv):
         """Put worlds whose state went non-finite back to a finite state at once, and count them.
 
         They are reset as terminated this step, so nothing non-finite reaches the learner. Buffer overflows stop the
-        run: read in :meth:`check_health`, or here every ``sim.overflow_check_interval`` steps while no caller does.
+        run: read in :meth:`check_health`, or by :meth:`step` every ``sim.overflow_check_interval`` steps while no
+        caller does.
         """
         bad = self.sim.nonfinite_worlds()
         self.nonfinite_buf = bad
         self.nonfinite_total += bad.sum()
-        col = bad.unsqueeze(1)
-        self.sim.qpos.copy_(torch.where(col, self.safe_qpos, self.sim.qpos))
-        self.sim.qvel.masked_fill_(col, 0.0)
-        for name in ("sensordata", "actuator_force", "qacc", "qacc_warmstart"):
-            self.sim.data_view(name).masked_fill_(col, 0.0)
-        interval = int(self.cfg.sim.overflow_check_interval)
-        if not self._health_checked_by_caller and interval > 0 and self.common_step_counter % interval == 0:
-            self._read_health()
+        # finite until the reset of this step puts them at a start (it also clears their sensors, forces and solver
+        # state): what the state read, terminations and rewards see of them in between
+        put_rows(bad, self.safe_qpos, self.sim.qpos)
+        self.sim.qvel.masked_fill_(bad.unsqueeze(1), 0.0)
 
     def _read_physics_state(self) -> None:
-        """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors)."""
+        """Derived views of the physics state (no per-env memory: recomputed from qpos/qvel/sensors).
+
+        Joint, link and sensor selections are views where the model lays them out consecutively (:mod:`views`), so
+        they cost no kernel and follow the physics state until the next read.
+        """
+        self._read_joint_state()
+        self._read_sensors()
+
+    def _read_joint_state(self) -> None:
+        """What follows from qpos and qvel: the base's pose, velocities, heading and gravity, the joints."""
         qpos, qvel = self.sim.qpos, self.sim.qvel
         self.base_pos = qpos[:, 0:3]
         self.base_quat = qpos[:, 3:7]
-        self.base_lin_vel = quat_rotate_inverse(self.base_quat, qvel[:, 0:3])  # free joint: world-frame linear vel
+        # into the base frame in one rotation: the free joint's world-frame linear velocity, gravity, and world x and y
+        # (R^T e_x and R^T e_y are the first two rows of R, whose first column is the heading: yaw = atan2(R10, R00))
+        world = torch.cat([qvel[:, None, 0:3], self._world_axes], dim=1)
+        base = quat_rotate_inverse(self.base_quat.unsqueeze(1), world)
+        self.base_lin_vel, self.projected_gravity, x_row, y_row = base.unbind(1)
+        self.base_yaw = torch.atan2(y_row[:, 0], x_row[:, 0])
         self.base_ang_vel = qvel[:, 3:6]  # free joint: angular velocity is already in the body frame
-        self.projected_gravity = projected_gravity(self.base_quat)
-        self.dof_pos = qpos[:, self.qpos_idx]
-        self.dof_vel = qvel[:, self.qvel_idx]
+        self.dof_pos = qpos[:, self._dof_q]
+        self.dof_vel = qvel[:, self._dof_v]
         self.torques = self.sim.data_view("actuator_force")
-        forces = self.sim.sensordata[:, self.floor_force_idx]  # (num_envs, num_links, 3)
+
+    def _read_sensors(self) -> None:
+        """What follows from the sensors and the body positions of the last physics step: contact forces, feet."""
+        forces = vector_rows(self.sim.sensordata, self.scene.floor_contacts.adr, 1, 3)  # (num_envs, num_links, 3)
         self.link_floor_force = torch.norm(forces, dim=-1)
-        self.penalized_contact_force = self.link_floor_force[:, self.penalized_idx]
-        self.feet_force = forces[:, self.feet_idx]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
-        self.feet_pos = self.sim.data_view("xpos")[:, self.feet_body_ids]  # (num_envs, feet, 3) foot centres
+        self.penalized_contact_force = self.link_floor_force[:, self._penalized]
+        self.feet_force = forces[:, self._feet]  # (num_envs, feet, 3) world frame; obstacle tasks add theirs
+        self.feet_pos = self.sim.data_view("xpos")[:, self._feet_bodies]  # (num_envs, feet, 3) foot centres
+
+    def _clear_sensors(self, mask: torch.Tensor) -> None:
+        """After a reset of ``mask``: its worlds' sensors are zero (the same as :meth:`_read_sensors` would find).
+
+        Their body positions stay those of the last physics step, as the sim's do until the next one.
+        """
+        col = mask.unsqueeze(1)
+        self.link_floor_force.masked_fill_(col, 0.0)
+        zeroed = {self.link_floor_force.untyped_storage().data_ptr(), self.sim.sensordata.untyped_storage().data_ptr()}
+        for derived in (self.penalized_contact_force, self.feet_force):  # views of what is zero already need nothing
+            if derived.untyped_storage().data_ptr() not in zeroed:
+                derived.masked_fill_(col if derived.dim() == 2 else col.unsqueeze(2), 0.0)
 
     def _update_state(self) -> None:
         """The one place where per-env memory advances (air time, foot velocity); reset in :meth:`reset_idx`."""
-        step = (self.feet_pos - self.last_feet_pos) / self.policy_dt
-        self.feet_vel = torch.where(self.feet_pos_fresh.view(-1, 1, 1), torch.zeros_like(step), step)
-        self.last_feet_pos = self.feet_pos.clone()
-        self.feet_pos_fresh[:] = False
+        self.feet_vel = (self.feet_pos - self.last_feet_pos) / self.policy_dt
+        self.feet_vel.masked_fill_(self.feet_pos_fresh.view(-1, 1, 1), 0.0)  # no velocity on an episode's first step
+        self.last_feet_pos.copy_(self.feet_pos)
+        self.feet_pos_fresh.zero_()
         # any support counts as contact: the floor, or an obstacle the task adds to feet_force (a platform's top)
         contact = torch.norm(self.feet_force, dim=-1) > self.cfg.asset.contact_force_threshold
         filtered = contact | self.last_feet_contact
@@ -316,55 +344,65 @@ class LeggedRobot(VecEnv):
         self.feet_air_time += self.policy_dt
         self.feet_first_contact = first.float()
         self.feet_air_time_at_touchdown = self.feet_air_time * self.feet_first_contact
-        self.feet_air_time *= ~filtered
-        self.last_feet_contact = contact
+        self.feet_air_time.masked_fill_(filtered, 0.0)
+        self.last_feet_contact.copy_(contact)
+
+    def _fresh_draws(self) -> torch.Tensor:
+        """This step's uniform draws for every env: new commands, start joint factors and start velocities.
+
+        One draw serves the step's command resampling and its resets. Columns: the 4 command columns, the
+        ``num_actions`` factors of the default joint angles, the 6 base velocities. Shape: (n, 10 + num_actions).
+        """
+        if self._fresh is None:
+            u = torch.rand(self.num_envs, self._draw_low.shape[0], device=self.device)
+            self._fresh = self._draw_low + self._draw_span * u
+            self.command_sampler.stand_small_(self._fresh[:, :4])
+        return self._fresh
 
     def _apply_events(self) -> None:
         resample = (self.episode_length_buf % self.resample_interval) == 0
-        fresh = cmd_fns.sample_commands(
-            self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
-        )
-        self.commands = torch.where(resample.unsqueeze(1), fresh, self.commands)
+        put_rows(resample, self._fresh_draws()[:, :4], self.commands)
         if self.cfg.commands.heading_command:
-            yaw = yaw_from_quat(self.base_quat)
-            self.commands[:, 2] = cmd_fns.heading_to_yaw_rate(
-                self.commands[:, 3], yaw, self.cfg.commands.heading_stiffness, self.cfg.commands.ranges.ang_vel_yaw
+            c = self.cfg.commands
+            cmd_fns.heading_to_yaw_rate(
+                self.commands[:, 3], self.base_yaw, c.heading_stiffness, c.ranges.ang_vel_yaw, out=self.commands[:, 2]
             )
         for e in self.interval_events:  # each env on its own timer, so envs are not all pushed in the same step
-            self.event_countdown[e.name], due = events.advance_timers(self.event_countdown[e.name], e.interval)
+            due = events.advance_timers(self.event_countdown[e.name], e.interval)
             e.fn(self, due)
 
     def _check_termination(self) -> None:
         """Evaluate every termination term (``cfg.terminations``) into its buffer.
 
         An episode ends where any fires or the physics went non-finite, as a time-out where only time-out terms fire.
+        Each term's buffer (e.g. ``tilt_fall_buf``) is a column of ``termination_fired`` (n, terms).
         """
-        self.reset_buf = self.nonfinite_buf.clone()
-        time_out = torch.zeros_like(self.reset_buf)
-        for term, fn in self.termination_terms.values():
-            fired = fn(self)
+        if not self.termination_terms:
+            self.reset_buf = self.nonfinite_buf.clone()
+            self.time_out_buf = torch.zeros_like(self.reset_buf)
+            return
+        self.termination_fired = torch.stack([fn(self) for _, fn in self.termination_terms.values()], dim=1)
+        for (term, _), fired in zip(self.termination_terms.values(), self.termination_fired.unbind(1), strict=True):
             setattr(self, term.buffer, fired)
-            self.reset_buf |= fired
-            if term.time_out:
-                time_out |= fired
-        self.time_out_buf = time_out
+        self.reset_buf = self.termination_fired.any(dim=1) | self.nonfinite_buf
+        self.time_out_buf = (self.termination_fired & self._time_out_terms).any(dim=1)
 
     def _compute_reward(self) -> None:
-        self.rew_buf = torch.zeros(self.num_envs, device=self.device)
-        for name, (fn, scale) in self.reward_terms.items():
-            r = fn(self) * scale
-            self.rew_buf += r
-            self.episode_sums.setdefault(name, torch.zeros(self.num_envs, device=self.device)).add_(r)
+        """Every reward term, scaled and summed into ``rew_buf`` and into the episode sums, in a few batched ops."""
+        if not self.reward_terms:
+            self.rew_buf = torch.zeros(self.num_envs, device=self.device)
+            return
+        scaled = torch.stack([fn(self) for fn, _ in self.reward_terms.values()], dim=1) * self._reward_scales
+        scaled.masked_fill_(self.nonfinite_buf.unsqueeze(1), 0.0)  # a world that went non-finite earns nothing
+        self.episode_reward_sums += scaled
+        self.rew_buf = scaled.sum(dim=1)
         if self.cfg.rewards.only_positive_rewards:
             self.rew_buf.clip_(min=0.0)
-        self.rew_buf.masked_fill_(self.nonfinite_buf, 0.0)
 
-    def _step_log(self) -> dict[str, torch.Tensor]:
-        err = torch.norm(self.commands[:, :2] - self.base_lin_vel[:, :2], dim=1)
-        return {
-            "/metrics/lin_vel_error": err.mean(),
-            "/sim/nonfinite_worlds": self.nonfinite_buf.sum().float(),
-        }
+    @property
+    def episode_sums(self) -> dict[str, torch.Tensor]:
+        """Each reward term's scaled sum over the episode so far, by name (views of ``episode_reward_sums``)."""
+        return dict(zip(self.reward_terms, self.episode_reward_sums.unbind(dim=1), strict=True))
 
     def _compute_observations(self) -> TensorDict:
         groups = {name: g.compute(self) for name, g in self.obs_groups.items()}
@@ -383,7 +421,7 @@ class LeggedRobot(VecEnv):
             self.history = stacked.clone()
         else:
             shifted = torch.cat([self.history[:, 1:], policy_obs.unsqueeze(1)], dim=1)
-            self.history = torch.where(self.history_fresh.view(-1, 1, 1), stacked, shifted)
+            torch.where(self.history_fresh.view(-1, 1, 1), stacked, shifted, out=self.history)
         self.history_fresh.zero_()
         return self.history.flatten(1)
 
@@ -395,44 +433,44 @@ class LeggedRobot(VecEnv):
             envs: A boolean mask over all envs (what :meth:`step` passes: no host sync), or env ids. Every random
                 draw is made for all envs and kept for the selected ones only, so a mask needs no count on the host.
         """
+        self._write_host_settings()
+        self._reset(envs)
+        self._fresh = None  # the next step draws anew
+
+    def _write_host_settings(self) -> None:
+        """Write the settings that the host decides and a step or reset reads on the device (none here).
+
+        Called before every step's post-physics part and by :meth:`reset_idx`, never inside them, so that a replayed
+        CUDA graph reads them from device memory instead of replaying the values of its capture.
+        """
+
+    def _reset(self, envs: torch.Tensor) -> None:
+        """The work of :meth:`reset_idx` (and of the resets inside a step)."""
         if envs.dtype != torch.bool and len(envs) == 0:
             return
         mask = env_mask(envs, self.num_envs)
         col = mask.unsqueeze(1)
-        self._log_episodes(mask)
+        self._end_episodes(mask & (self.episode_length_buf > 0))  # not the start-up reset
         self._reset_physics(mask)
         self._run_reset_events(mask)
         for e in self.interval_events:  # no draw at all without interval events: evaluation rollouts stay the same
-            fresh = events.draw_countdown(e.interval, self.num_envs, self.device)
-            self.event_countdown[e.name] = torch.where(mask, fresh, self.event_countdown[e.name])
-        fresh = cmd_fns.sample_commands(
-            self.cfg.commands.ranges, self.num_envs, self.cfg.commands.small_command_threshold, self.device
-        )
-        self.commands = torch.where(col, fresh, self.commands)
-        for buf in (self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time):
-            buf.masked_fill_(col, 0.0)
+            put_rows(mask, events.draw_countdown(e.interval, self.num_envs, self.device), self.event_countdown[e.name])
+        put_rows(mask, self._fresh_draws()[:, :4], self.commands)
+        self._zeroed_at_reset.masked_fill_(col, 0.0)  # actions, last actions, joint speeds and torques, air time
         self.last_feet_contact.masked_fill_(col, False)
-        self.feet_pos_fresh |= mask
-        self.history_fresh |= mask
+        self._fresh_flags |= col  # feet_pos_fresh, history_fresh
         self.episode_length_buf.masked_fill_(mask, 0)
-        for s in self.episode_sums.values():
-            s.masked_fill_(mask, 0.0)
+        self.episode_reward_sums.masked_fill_(col, 0.0)
 
     def _reset_physics(self, mask: torch.Tensor) -> None:
         """Start pose, velocity, controls and sensor/solver state of the worlds in ``mask`` (drawn for all)."""
-        n, init = self.num_envs, self.cfg.init_state
-        qpos = torch.zeros(n, self.sim.qpos.shape[1], device=self.device)
-        qpos[:, :7] = self.init_qpos_root
-        lo, hi = init.dof_pos_reset_scale
-        qpos[:, self.qpos_idx] = self.default_dof_pos * (
-            lo + (hi - lo) * torch.rand(n, self.num_actions, device=self.device)
-        )
-        qvel = torch.zeros(n, self.sim.qvel.shape[1], device=self.device)
-        qvel[:, 0:6] = (2.0 * torch.rand(n, 6, device=self.device) - 1.0) * init.base_vel_reset
-        col = mask.unsqueeze(1)
-        self.sim.qpos.copy_(torch.where(col, qpos, self.sim.qpos))
-        self.sim.qvel.copy_(torch.where(col, qvel, self.sim.qvel))
-        self.sim.ctrl.copy_(torch.where(col, self.default_dof_pos, self.sim.ctrl))
+        draw, a, col = self._fresh_draws(), self.num_actions, mask.unsqueeze(1)
+        qpos = self._qpos_start.repeat(self.num_envs, 1)  # the start pose: root at init_state, joints at their default
+        qpos[:, self._dof_q] *= draw[:, 4 : 4 + a]  # x U(init_state.dof_pos_reset_scale)
+        put_rows(mask, qpos, self.sim.qpos)
+        self.sim.qvel.masked_fill_(col, 0.0)
+        put_rows(mask, draw[:, 4 + a : 10 + a], self.sim.qvel[:, 0:6])  # U(-base_vel_reset, base_vel_reset)
+        put_rows(mask, self.default_dof_pos, self.sim.ctrl)
         self.sim.data_view("sensordata").masked_fill_(col, 0.0)
         self.sim.data_view("actuator_force").masked_fill_(col, 0.0)
         self.sim.clear_warmstart(mask)
@@ -441,39 +479,6 @@ class LeggedRobot(VecEnv):
         """The reset events of ``cfg.events`` (new friction, base mass, CoM, motor strength, ...) for ``mask``."""
         for e in self.reset_events:
             e.fn(self, mask)
-
-    def _log_episodes(self, envs: torch.Tensor) -> None:
-        """Put the episode statistics of finished envs in ``extras["log"]`` beside the per-step metrics.
-
-        rsl-rl's logger reads ``extras["log"]`` only on steps without an ``"episode"`` entry, so one dict keeps
-        both. Names without a slash are logged under ``Episode/``.
-
-        ``envs`` (mask or ids) are the finished envs. The keys are there on every step, so that no host sync decides
-        them: a step on which no episode finished repeats the values of the last one that did (0 before any).
-        """
-        mask = env_mask(envs, self.num_envs)
-        ep = {
-            f"rew_{k}": self._finished_mean(v, mask) / self.max_episode_length_s for k, v in self.episode_sums.items()
-        }
-        for term, _ in self.termination_terms.values():  # share of the finished episodes that the term ended
-            ep[term.episode_key] = self._finished_mean(getattr(self, term.buffer), mask)
-        self._log_held(ep, mask.any())
-        self.extras["log"]["nonfinite_resets_total"] = self.nonfinite_total.float()
-        self.extras["log"]["epa_dropped_contacts_total"] = self.epa_dropped_total.float()
-
-    @staticmethod
-    def _finished_mean(values: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        """Mean of per-env ``values`` over the envs in ``mask`` (0 for an empty mask), without a host sync."""
-        w = mask.float()
-        return (values.float() * w).sum() / w.sum().clamp(min=1.0)
-
-    def _log_held(self, stats: dict[str, torch.Tensor], fresh: torch.Tensor) -> None:
-        """Put ``stats`` in ``extras["log"]`` where ``fresh`` (0-d bool), else the last fresh values (0 before any)."""
-        held = self.__dict__.setdefault("_held_episode_log", {})
-        log = self.extras.setdefault("log", {})
-        for k, v in stats.items():
-            held[k] = torch.where(fresh, v, held.get(k, torch.zeros_like(v)))
-            log[k] = held[k]
 
     # ================================================================== curriculum in checkpoints
     def curriculum_state(self) -> dict:
