@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
+import socket
 import tempfile
 import time
 from collections.abc import Callable
@@ -29,7 +31,37 @@ def _read_umask() -> int:
 
 
 _UMASK = _read_umask()
-TMP_SUFFIX = ".tmp"  # a write in progress is ".<name>.<random>.tmp" beside its destination
+TMP_SUFFIX = ".tmp"  # a write in progress is ".<name>.<host>-<pid>.<random>.tmp" beside its destination
+# The writer's host and pid in a temporary file's name: what lets a later start tell a dead writer's leftovers.
+_WRITER_RE = re.compile(r"\.(?P<host>[A-Za-z0-9-]*)-(?P<pid>\d+)\.[A-Za-z0-9_]+" + re.escape(TMP_SUFFIX) + "$")
+
+
+def _host() -> str:
+    """This machine's name with every character outside letters, digits and '-' made '-' (a file-name part)."""
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname()) or "host"
+
+
+def _writer_tag() -> str:
+    return f"{_host()}-{os.getpid()}"
+
+
+def _pid_alive(pid: int) -> bool:
+    """Whether a process ``pid`` runs on this machine (one of another user counts as running)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError:
+        return True  # cannot tell: leave its file to the age rule
+    return True
+
+
+def written_by_dead_process(name: str) -> bool:
+    """Whether the temporary file ``name`` was left by a process of this machine that no longer runs."""
+    m = _WRITER_RE.search(name)
+    return bool(m) and m.group("host") == _host() and not _pid_alive(int(m.group("pid")))
 
 
 def _fsync_dir(directory: Path) -> None:
@@ -70,7 +102,7 @@ def atomic_write(path: str | os.PathLike[str], write_fn: Callable[[IO[bytes]], o
         raise IsADirectoryError(f"cannot atomically write to '{dest}': it is a directory")
     directory = dest.parent
     directory.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=TMP_SUFFIX, dir=directory)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.{_writer_tag()}.", suffix=TMP_SUFFIX, dir=directory)
     try:
         with os.fdopen(fd, "wb") as f:
             write_fn(f)
@@ -110,8 +142,10 @@ def atomic_torch_save(obj: Any, path: str | os.PathLike[str]) -> Path:
 def remove_stale_temps(directory: str | os.PathLike[str], min_age_s: float = 600.0) -> list[Path]:
     """Remove the temporary files that killed atomic writes left in ``directory`` and its subfolders.
 
-    Only files of :func:`atomic_write`'s pattern (``.<name>.<random>.tmp``) untouched for ``min_age_s`` seconds go, so a
-    write in progress in another process is left alone. Returns the removed paths.
+    Files of :func:`atomic_write`'s pattern (``.<name>.<host>-<pid>.<random>.tmp``) go at once when their writer, a
+    process of this machine, no longer runs; the others (another machine's, or of the older ``.<name>.<random>.tmp``
+    pattern) only when untouched for ``min_age_s`` seconds, so a write in progress elsewhere is left alone. Returns the
+    removed paths.
     """
     root = Path(directory)
     if not root.is_dir():
@@ -119,7 +153,7 @@ def remove_stale_temps(directory: str | os.PathLike[str], min_age_s: float = 600
     removed, now = [], time.time()
     for tmp in root.rglob(f".*{TMP_SUFFIX}"):
         try:
-            if tmp.is_file() and now - tmp.stat().st_mtime >= min_age_s:
+            if tmp.is_file() and (written_by_dead_process(tmp.name) or now - tmp.stat().st_mtime >= min_age_s):
                 tmp.unlink()
                 removed.append(tmp)
         except FileNotFoundError:

@@ -97,3 +97,39 @@ def test_save_yaml_or_json_failure_keeps_previous_file(tmp_path: Path) -> None:
         save_yaml_or_json(circular, path)
     assert json.loads(path.read_text()) == {"a": 1}
     assert _listing(tmp_path) == ["config.json"]
+
+
+def test_temporary_file_of_a_dead_writer_is_removed_at_once(tmp_path: Path) -> None:
+    """A save killed a moment ago leaves its .tmp; the next start removes it whatever its age, as its pid is gone."""
+    import subprocess
+    import sys
+
+    from rsl_ext.io import _writer_tag, remove_stale_temps
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    dead_pid = int(dead.stdout)
+    host = _writer_tag().rsplit("-", 1)[0]
+    killed = tmp_path / f".model_5.pt.{host}-{dead_pid}.abc_12.tmp"  # its writer has exited
+    running = tmp_path / f".model_6.pt.{_writer_tag()}.def_34.tmp"  # this process: a write in progress
+    elsewhere = tmp_path / f".model_7.pt.other-host-{dead_pid}.ghi_56.tmp"  # another machine's pid: cannot tell
+    for f in (killed, running, elsewhere):
+        f.write_bytes(b"x")
+    assert remove_stale_temps(tmp_path) == [killed]
+    assert running.exists() and elsewhere.exists()
+
+
+def test_atomic_write_names_its_temporary_file_after_the_writer(tmp_path: Path, monkeypatch) -> None:
+    from rsl_ext import io as rsl_io
+
+    seen = []
+    real_mkstemp = rsl_io.tempfile.mkstemp
+
+    def spy(*args, **kwargs):
+        fd, name = real_mkstemp(*args, **kwargs)
+        seen.append(Path(name).name)
+        return fd, name
+
+    monkeypatch.setattr(rsl_io.tempfile, "mkstemp", spy)
+    atomic_torch_save({"v": 1}, tmp_path / "model_1.pt")
+    assert seen and seen[0].startswith(f".model_1.pt.{rsl_io._writer_tag()}.") and seen[0].endswith(".tmp")
+    assert not rsl_io.written_by_dead_process(seen[0])  # this process is alive
