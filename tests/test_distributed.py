@@ -60,9 +60,9 @@ def test_two_cpu_ranks_stay_in_sync_and_resume_on_one(tmp_path):
 
     runs = [d for d in (logs / "go2_flat").iterdir() if d.is_dir()]
     assert len(runs) == 1  # rank 1 created nothing
-    assert sorted(p.name for p in runs[0].glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+    assert sorted(p.name for p in runs[0].glob("model_*.pt")) == ["model_2.pt"]  # 2 updates
     assert json.loads((runs[0] / "train_cfg.json").read_text())["world_size"] == 2
-    saved = torch.load(runs[0] / "model_1.pt", weights_only=False)["actor_state_dict"]
+    saved = torch.load(runs[0] / "model_2.pt", weights_only=False)["actor_state_dict"]
     for k in w0:
         torch.testing.assert_close(saved[k], w0[k], rtol=0, atol=1e-6)
 
@@ -86,7 +86,7 @@ def test_two_cpu_ranks_stay_in_sync_and_resume_on_one(tmp_path):
     ]
     out = subprocess.run(resume, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
-    assert "resuming from" in out.stdout and "model_1.pt" in out.stdout
+    assert "resuming from" in out.stdout and "model_2.pt" in out.stdout
 
 
 def test_distributed_flag_without_torchrun_is_a_clear_error(tmp_path):

@@ -76,7 +76,7 @@ def test_checkpoint_without_the_new_state_says_what_starts_afresh(tmp_path, caps
     cfg = config(reward_normalization=True)
     first = runner(cfg, str(tmp_path / "b"), seed=0)
     first.learn(2)
-    path = os.path.join(first.logger.log_dir, "model_1.pt")
+    path = os.path.join(first.logger.log_dir, "model_2.pt")  # 2 updates
     old = torch.load(path, weights_only=False)
     for key in ("aux_optimizer_state_dict", "aux_update_count", "reward_normalizer_state_dict", "rng_state"):
         old.pop(key)
@@ -88,7 +88,7 @@ def test_checkpoint_without_the_new_state_says_what_starts_afresh(tmp_path, caps
     assert len(lines) == 1
     for part in ("auxiliary optimizer", "update counter", "reward normaliser", "random number generators"):
         assert part in lines[0]
-    assert resumed.alg.update_count == 1  # continues from the checkpoint's iteration
+    assert resumed.alg.update_count == 2  # continues from the checkpoint's iteration, the updates done
 
 
 def test_shipped_checkpoint_keeps_the_counters(tmp_path, capsys):
@@ -96,7 +96,7 @@ def test_shipped_checkpoint_keeps_the_counters(tmp_path, capsys):
     cfg = config(reward_normalization=False)
     first = runner(cfg, str(tmp_path / "b"), seed=0)
     first.learn(2)
-    full = torch.load(os.path.join(first.logger.log_dir, "model_1.pt"), weights_only=False)
+    full = torch.load(os.path.join(first.logger.log_dir, "model_2.pt"), weights_only=False)
     slim = {k: v for k, v in full.items() if "optimizer" not in k}
     torch.save(slim, str(tmp_path / "slim.pt"))
     resumed = runner(cfg, str(tmp_path / "c"), seed=0)
@@ -149,3 +149,49 @@ def test_runner_reads_the_env_health_once_per_iteration(tmp_path):
     env = CheckedEnv(seed=0)
     TeacherRunner(env, copy.deepcopy(config(False)), log_dir=None, device="cpu").learn(3)
     assert env.checks == 3
+
+
+def test_iteration_numbers_never_repeat_over_resumes(tmp_path):
+    """model_<N>.pt holds N updates, and each resume goes on at update N + 1: five resumes of 2 give model_12.pt."""
+    cfg = config(reward_normalization=False)
+    path = None
+    for k in range(1, 7):
+        r = runner(cfg, str(tmp_path / f"run{k}"), seed=k)
+        if path:
+            r.resume(path)
+        r.learn(2)
+        names = sorted(os.listdir(r.logger.log_dir))
+        assert [n for n in names if n.startswith("model_")] == [f"model_{2 * k}.pt"], names
+        path = os.path.join(r.logger.log_dir, f"model_{2 * k}.pt")
+        ckpt = torch.load(path, weights_only=False)
+        assert ckpt["iter"] == ckpt["aux_update_count"] == r.alg.update_count == 2 * k
+
+
+def test_checkpoint_of_the_old_count_resumes_at_the_next_iteration(tmp_path):
+    """Before iterations counted updates, "iter" was the index of the last one: model_1.pt held 2 updates."""
+    from rsl_ext.runners.on_policy_runner import COUNTS_UPDATES
+
+    cfg = config(reward_normalization=False)
+    first = runner(cfg, str(tmp_path / "b"), seed=0)
+    first.learn(2)
+    old = torch.load(os.path.join(first.logger.log_dir, "model_2.pt"), weights_only=False)
+    old.pop(COUNTS_UPDATES)
+    old["iter"] = 1
+    torch.save(old, str(tmp_path / "model_1.pt"))
+    resumed = runner(cfg, str(tmp_path / "c"), seed=0)
+    resumed.resume(str(tmp_path / "model_1.pt"))
+    assert resumed.current_learning_iteration == 2
+    resumed.learn(1)
+    assert sorted(f for f in os.listdir(resumed.logger.log_dir) if f.startswith("model_")) == ["model_3.pt"]
+
+
+def test_adaptive_schedule_resumes_at_the_rate_it_had_adapted_to(tmp_path):
+    cfg = config(reward_normalization=False)
+    cfg["algorithm"].update(schedule="adaptive", desired_kl=1e-6)  # every update shrinks the rate
+    first = runner(cfg, str(tmp_path / "b"), seed=0)
+    first.learn(2)
+    adapted = first.alg.learning_rate
+    assert adapted < cfg["algorithm"]["learning_rate"]
+    resumed = runner(cfg, str(tmp_path / "c"), seed=0)
+    resumed.resume(os.path.join(first.logger.log_dir, "model_2.pt"))
+    assert resumed.alg.learning_rate == adapted == resumed.alg.optimizer.param_groups[0]["lr"]

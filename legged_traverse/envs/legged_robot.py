@@ -16,7 +16,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from legged_traverse.envs import commands as cmd_fns
-from legged_traverse.envs import events
+from legged_traverse.envs import env_state, events
 from legged_traverse.envs.observations import ObservationGroup
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
 from legged_traverse.envs.terminations import resolve_termination_terms
@@ -475,7 +475,7 @@ class LeggedRobot(VecEnv):
             held[k] = torch.where(fresh, v, held.get(k, torch.zeros_like(v)))
             log[k] = held[k]
 
-    # ================================================================== curriculum in checkpoints
+    # ================================================================== checkpoints: curriculum and env state
     def curriculum_state(self) -> dict:
         """Curriculum progress that a checkpoint keeps.
 
@@ -486,3 +486,13 @@ class LeggedRobot(VecEnv):
 
     def load_curriculum_state(self, state: dict) -> None:
         """Restore what :meth:`curriculum_state` returned; nothing here, as the base env has no curriculum."""
+
+    env_state_parts: tuple[str, ...] = ()  # attributes whose objects hold per-env state too (a task names its own)
+
+    def env_state(self) -> dict:
+        """Everything a resume needs to continue these episodes exactly (:mod:`legged_traverse.envs.env_state`)."""
+        return env_state.capture(self)
+
+    def load_env_state(self, state: dict) -> str | None:
+        """Restore an :meth:`env_state`; returns ``None``, or why it was not restored (another config, ...)."""
+        return env_state.restore(self, state)

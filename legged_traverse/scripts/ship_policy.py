@@ -1,9 +1,10 @@
 """Ship a trained checkpoint: ``python -m legged_traverse.scripts.ship_policy CHECKPOINT DEST_DIR``.
 
-Copies the networks (not the optimizer state, which is most of a checkpoint's size) and the run's ``env_cfg.json`` /
-``train_cfg.json`` into DEST_DIR (e.g. ``resources/policies/go2_traverse_teacher``), replacing any checkpoint already
-there. ``play.py``, ``evaluate``, ``--teacher_run`` and ``--resume`` read the result; a resumed run starts a fresh
-optimizer.
+Copies the networks (not the optimizer state, which is most of a checkpoint's size, nor the env's state beside it,
+which grows with the env count) and the run's ``env_cfg.json`` / ``train_cfg.json`` into DEST_DIR (e.g.
+``resources/policies/go2_traverse_teacher``), replacing any checkpoint already there. ``play.py``, ``evaluate``,
+``--teacher_run`` and ``--resume`` read the result; a resumed run starts a fresh optimizer and fresh episodes (the
+curriculum levels are kept).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ def ship(checkpoint: str, dest: str) -> str:
     missing = [c for c in cfgs if not os.path.isfile(c)]
     if missing:
         raise FileNotFoundError(f"{missing[0]} not found: a shipped policy needs its run's configs")
-    slim = {k: v for k, v in loaded.items() if "optimizer" not in k}
+    slim = {k: v for k, v in loaded.items() if "optimizer" not in k and k != "env_state"}
     os.makedirs(dest, exist_ok=True)
     out = os.path.join(dest, f"model_{loaded['iter']}.pt")
     atomic_torch_save(slim, out)
@@ -46,6 +47,7 @@ def main(argv: list[str] | None = None) -> None:
     a = p.parse_args(argv)
     out = ship(a.checkpoint, a.dest)
     print(f"shipped {out} ({os.path.getsize(out) / 1e6:.1f} MB)")
+    print("left out: the optimizer state and the env state (a resume from it starts fresh episodes)")
 
 
 if __name__ == "__main__":

@@ -36,6 +36,35 @@ _FATAL_OVERFLOWS = (
 _COUNTED_OVERFLOWS = OverflowType.EPA_HORIZON
 
 
+# What a checkpoint keeps of each world, so that a resumed run steps on exactly as the run it continues:
+# MuJoCo's integration state (mjSTATE_INTEGRATION: time, qpos, qvel, act, history, plastic, the solver's warm start,
+# ctrl, applied forces, eq_active, mocap, userdata) and the sleep counters; what the env reads between two steps
+# (sensors, actuator forces, body positions, accelerations); and the overflow flags. Everything else in Data is
+# recomputed from these by the next step. No Warp random generator is used, so there is none to keep.
+STATE_FIELDS = (
+    "time",
+    "qpos",
+    "qvel",
+    "act",
+    "history",
+    "plastic",
+    "qacc_warmstart",
+    "ctrl",
+    "qfrc_applied",
+    "xfrc_applied",
+    "eq_active",
+    "mocap_pos",
+    "mocap_quat",
+    "userdata",
+    "tree_asleep",
+    "sensordata",
+    "actuator_force",
+    "xpos",
+    "qacc",
+    "overflow",
+)
+
+
 class SimOverflowError(RuntimeError):
     """Raised when a contact or constraint buffer overflowed: results would silently lose contacts."""
 
@@ -151,6 +180,35 @@ class WarpSim:
     def sensordata(self) -> torch.Tensor:
         """Shape: (num_worlds, nsensordata)."""
         return self.data_view("sensordata")
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_dict(self) -> dict[str, dict[str, torch.Tensor]]:
+        """Copies of every world's state (:data:`STATE_FIELDS`) and of the batched model fields.
+
+        The batched fields hold what domain randomisation and per-world geometry wrote into the model (friction,
+        masses, centres of mass, gains, obstacle boxes). Tensors stay on the sim's device.
+        """
+        return {
+            "data": {name: self.data_view(name).clone() for name in STATE_FIELDS if hasattr(self.data, name)},
+            "model": {name: self.model_view(name).clone() for name in self.options.batched_fields},
+        }
+
+    def load_state_dict(self, state: dict[str, dict[str, torch.Tensor]]) -> None:
+        """Write a :meth:`state_dict` back in place (a captured CUDA graph keeps its buffers).
+
+        Raises:
+            ValueError: a field is missing or has another shape (another model or world count).
+        """
+        targets = [("data", name, self.data_view) for name in state["data"]]
+        targets += [("model", name, self.model_view) for name in self.options.batched_fields]
+        for part, name, view in targets:
+            saved = state[part].get(name)
+            now = view(name)
+            if saved is None or tuple(saved.shape) != tuple(now.shape):
+                got = "missing" if saved is None else tuple(saved.shape)
+                raise ValueError(f"sim state {part}.{name}: {got} does not fit this sim's {tuple(now.shape)}")
+        for part, name, view in targets:
+            view(name).copy_(state[part][name].to(self.torch_device))
 
     # ------------------------------------------------------------------ stepping
     def _run_decimation(self) -> None:

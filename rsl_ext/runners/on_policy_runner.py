@@ -12,6 +12,17 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from rsl_ext.io import atomic_torch_save, remove_stale_temps
+from rsl_ext.runners import env_state_files
+from rsl_ext.runners.env_state_files import StatefulEnv
+
+# A checkpoint's "iter" is the number of updates done (model_<N>.pt holds N), and says so under this key. Without it
+# (checkpoints before 2026-12-18) "iter" was the index of its last update, one less, which a resume then repeated.
+COUNTS_UPDATES = "iter_counts_updates"
+
+
+def updates_done(loaded: dict) -> int:
+    """The number of updates a checkpoint holds, whichever way its ``iter`` counts."""
+    return int(loaded["iter"]) + (0 if loaded.get(COUNTS_UPDATES) else 1)
 
 
 class CheckpointError(RuntimeError):
@@ -119,8 +130,11 @@ class LeggedRunnerMixin:
     """What every legged_traverse runner adds to rsl-rl's: full atomic checkpoints, CPU-capable torchrun, a time limit.
 
     Checkpoints are atomic (a crash never leaves a half-written file; what a killed save left is removed at the next
-    start) and hold the whole training state (algorithm, curriculum, random generators, the logger's totals); the
-    torchrun set-up also works on CPU ranks (gloo); the wall-clock limit is optional.
+    start) and hold the whole training state (algorithm, curriculum, random generators, the logger's totals), with the
+    env's state beside them (:mod:`rsl_ext.runners.env_state_files`), so a resume equals continuous training. The
+    iterations count updates: ``model_<N>.pt`` holds N of them, saved every ``save_interval`` and after the last, and
+    a resumed run goes on at update N + 1, so no iteration number repeats. The torchrun set-up also works on CPU ranks
+    (gloo); the wall-clock limit is optional.
 
     ``time_limit_s`` (set by :func:`~legged_traverse.runner_factory.make_runner` from ``--time_limit``): once an
     iteration ends past the limit, the run saves that iteration's checkpoint and returns, as if it had reached
@@ -129,35 +143,48 @@ class LeggedRunnerMixin:
     """
 
     time_limit_s: float | None = None
+    _env_state_resumed = False  # resume() restored the env's episodes: learn() must not re-draw their lengths
+    _in_learn = False
 
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
-        """Run rsl-rl's training loop, checking the env's health and the clock after each iteration's log.
+        """Run rsl-rl's training loop for ``num_learning_iterations`` more updates, saving as the class doc says.
 
-        The env's health is read there (:class:`HealthCheckedEnv`, once per iteration instead of inside the steps);
-        past ``time_limit_s`` the iteration's checkpoint is saved and the loop ends.
+        After each iteration's log the env's health is read (:class:`HealthCheckedEnv`, once per iteration instead of
+        inside the steps), the checkpoint saved when due, and past ``time_limit_s`` the loop ends. Episode lengths are
+        drawn at random (``init_at_random_ep_len``) only for episodes that a resume did not restore.
         """
+        if self._env_state_resumed:
+            init_at_random_ep_len = False
+            self._env_state_resumed = False
         self.remove_stale_temps()
         deadline = time.monotonic() + float(self.time_limit_s) if self.time_limit_s else None
+        total = self.current_learning_iteration + int(num_learning_iterations)
+        interval = int(self.cfg["save_interval"])
         plain_log = self.logger.log
 
         def log_then_check(*args, **kwargs):
             plain_log(*args, **kwargs)
             if isinstance(self.env, HealthCheckedEnv):
                 self.env.check_health()
-            if deadline is not None and self._past(deadline):
+            self.current_learning_iteration = done = int(kwargs.get("it", args[0] if args else 0)) + 1
+            if self.logger.writer is not None and (done % interval == 0 or done == total):
+                self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
+            if deadline is not None and done < total and self._past(deadline):
                 raise _TimeLimitReached
 
         self.logger.log = log_then_check
+        self._in_learn = True  # rsl-rl's own saves, named after an iteration's index, give way to those above
         try:
             super().learn(num_learning_iterations, init_at_random_ep_len)
         except _TimeLimitReached:
-            it = self.current_learning_iteration
+            done = self.current_learning_iteration
             if self.logger.writer is not None:
-                self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+                self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
                 self.logger.stop_logging_writer()
-            print(f"time limit of {float(self.time_limit_s):g} s reached: stopped after iteration {it}")
+            print(f"time limit of {float(self.time_limit_s):g} s reached: stopped after update {done}")
         finally:
             self.logger.log = plain_log
+            self._in_learn = False
 
     def _past(self, deadline: float) -> bool:
         late = torch.tensor(float(time.monotonic() > deadline), device=self.device)
@@ -191,11 +218,22 @@ class LeggedRunnerMixin:
             torch.cuda.set_device(self.gpu_local_rank)
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        """Write the whole training state to ``path`` atomically, and hand it to the logger."""
+        """Write the whole training state to ``path`` atomically (the env's beside it), and hand it to the logger.
+
+        Inside :meth:`learn` rsl-rl's own calls are skipped: the iteration's checkpoint is already written.
+        """
+        if not self._in_learn:
+            self._save(path, infos)
+
+    def _save(self, path: str, infos: dict | None = None) -> None:
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
+        saved[COUNTS_UPDATES] = True
         saved["infos"] = infos
         saved["curriculum"] = self.env.curriculum_state() if isinstance(self.env, CheckpointedEnv) else {}
+        if isinstance(self.env, StatefulEnv):
+            extra = {"logger": env_state_files.logger_buffers(self.logger)}
+            saved["env_state"] = env_state_files.write(path, self.env.env_state(), extra)
         saved["rng_state"] = rng_state()
         saved["logger_totals"] = {"timesteps": self.logger.tot_timesteps, "time_s": self.logger.tot_time}
         atomic_torch_save(saved, path)
@@ -229,22 +267,26 @@ class LeggedRunnerMixin:
     def resume(self, path: str, map_location: str | None = None) -> None:
         """Load the checkpoint at ``path`` for resumed training, with the rest of the training state.
 
-        Beyond :meth:`load`: the configured learning rate, the env's curriculum progress (for resumed training only:
-        play and evaluation set their own obstacles), the logger's totals and the random generators. One line names
-        whatever the checkpoint lacked and starts afresh.
+        Beyond :meth:`load`: the configured learning rate, the env's state beside the checkpoint (its episodes go on
+        where they stopped; else only its curriculum progress, for resumed training only: play and evaluation set
+        their own obstacles), the logger's totals and the random generators. One line names whatever the checkpoint
+        lacked and starts afresh.
         """
         loaded = load_checkpoint_file(path, map_location=map_location, required_key=self.checkpoint_key)
         self._restore(loaded, path, load_cfg_for(loaded, None, self.checkpoint_parts), True)
         self._apply_configured_learning_rate()
+        afresh = [] if "optimizer_state_dict" in loaded else ["the optimizer (a shipped policy keeps none)"]
+        afresh += [part for part in getattr(self.alg, "afresh", []) if part not in afresh]
+        why = self._resume_env_state(path, loaded, map_location)
+        if why:
+            afresh.append(f"the env's episodes ({why})")
         curriculum = loaded.get("curriculum")
-        if curriculum and isinstance(self.env, CheckpointedEnv):
+        if not self._env_state_resumed and curriculum and isinstance(self.env, CheckpointedEnv):
             self.env.load_curriculum_state(curriculum)
             print(f"curriculum resumed from {path}")
         totals = loaded.get("logger_totals")
         if totals:
             self.logger.tot_timesteps, self.logger.tot_time = int(totals["timesteps"]), float(totals["time_s"])
-        afresh = [] if "optimizer_state_dict" in loaded else ["the optimizer (a shipped policy keeps none)"]
-        afresh += [part for part in getattr(self.alg, "afresh", []) if part not in afresh]
         if "rng_state" in loaded and not getattr(self, "is_distributed", False):
             set_rng_state(loaded["rng_state"])
         else:  # under torchrun each rank draws its own numbers; the checkpoint holds rank 0's
@@ -252,18 +294,38 @@ class LeggedRunnerMixin:
         if afresh:
             print(f"resumed from {path}; starting afresh (not in the checkpoint): {', '.join(afresh)}")
 
+    def _resume_env_state(self, path: str, loaded: dict, map_location: str | None) -> str:
+        """Restore the env's state saved beside ``path``; returns why it was not ("" when it was, or has none)."""
+        if not isinstance(self.env, StatefulEnv):
+            return ""
+        if getattr(self, "is_distributed", False):
+            return "under torchrun each rank runs envs of its own; the checkpoint keeps rank 0's"
+        saved, why = env_state_files.read(path, loaded.get("env_state"), map_location or "cpu")
+        if saved is None:
+            return why
+        why = self.env.load_env_state(saved["env_state"])
+        if why:
+            return why
+        env_state_files.load_logger_buffers(self.logger, saved.get("logger", {}))
+        self._env_state_resumed = True
+        print(f"env state resumed from {os.path.join(os.path.dirname(path), loaded['env_state']['file'])}")
+        return ""
+
     def _apply_configured_learning_rate(self) -> None:
         """Under a fixed schedule, put the config's learning rate back after a load.
 
         rsl-rl's ``load`` takes the learning rate from the checkpoint's optimizer state, so a resumed run would
         silently keep the old rate under a new ``--set train.algorithm.learning_rate=…``. Under a fixed schedule the
         config's rate wins, and one line says so when it differs; an adaptive schedule keeps the checkpoint's, the
-        rate it has adapted to.
+        rate it has adapted to (PPO's own copy too, which it adapts from).
         """
         wanted = self.cfg["algorithm"].get("learning_rate")
         optimizer = getattr(self.alg, "optimizer", None)
         # The schedule the algorithm runs, not the config's key: without one, rsl-rl's PPO is adaptive.
-        if wanted is None or optimizer is None or getattr(self.alg, "schedule", "fixed") == "adaptive":
+        if optimizer is not None and getattr(self.alg, "schedule", "fixed") == "adaptive":
+            self.alg.learning_rate = optimizer.param_groups[0]["lr"]  # PPO adapts from its own copy of the rate
+            return
+        if wanted is None or optimizer is None:
             return
         wanted = float(wanted)
         loaded = optimizer.param_groups[0]["lr"]
@@ -297,5 +359,5 @@ class LeggedOnPolicyRunner(LeggedRunnerMixin, OnPolicyRunner):
                     f"checkpoint {path}: the {part} network does not match the config ({diff})"
                 ) from None
         if self.alg.load(loaded, load_cfg, strict):
-            self.current_learning_iteration = loaded["iter"]
+            self.current_learning_iteration = updates_done(loaded)
         return loaded["infos"]

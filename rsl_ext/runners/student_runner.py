@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from rsl_rl.runners import DistillationRunner
 
-from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedRunnerMixin, load_checkpoint_file
+from rsl_ext.runners.on_policy_runner import CheckpointError, LeggedRunnerMixin, load_checkpoint_file, updates_done
 
 
 class StudentRunner(LeggedRunnerMixin, DistillationRunner):
@@ -41,5 +41,5 @@ class StudentRunner(LeggedRunnerMixin, DistillationRunner):
                 f"checkpoint {path} does not match the student/teacher config: {str(e).splitlines()[0]}"
             ) from None
         if resumed:
-            self.current_learning_iteration = loaded["iter"]
+            self.current_learning_iteration = updates_done(loaded)
         return loaded["infos"]

@@ -30,6 +30,8 @@ class LeggedTraverse(LeggedRobot):
     ``wall_penetration_depth`` (n,) [m] for the penetrable-wall stage (``cfg.obstacles.penetrable``).
     """
 
+    env_state_parts = ("course", "penetrable_walls")  # their levels, sides, boxes and draws go into checkpoints
+
     def batched_fields(self) -> tuple[str, ...]:
         """The base env's per-world fields plus the obstacle slot geoms' fields."""
         return super().batched_fields() + SLOT_FIELDS
