@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from rsl_rl.utils import resolve_callable
 
+from legged_traverse.utils.declared_ranges import check_train_cfg
 from legged_traverse.utils.train_cfg import to_rsl_rl_dict
 
 
@@ -29,7 +30,11 @@ def make_runner(env, train_cfg, log_dir: str | None, device: str):
         train_cfg: A nested train-config instance.
         log_dir: Where the runner logs and saves (``None``: nowhere, as on ranks other than 0 or when evaluating).
         device: Torch device of the runner.
+
+    Raises:
+        ValueError: a setting outside its declared range (one line).
     """
+    check_train_cfg(train_cfg)  # every setting in its range (the CLI checked it already; a caller may not have)
     runner = runner_class(train_cfg)(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
     if hasattr(runner, "recorder_factory"):
         runner.recorder_factory = rerun_recorder

@@ -131,9 +131,9 @@ def test_train_writes_run_dir(trained):
     run = trained.run_dir
     assert run.parent == trained.logs / TASK
     assert RUN_DIR_RE.match(run.name), run.name
-    for f in ("model_0.pt", "model_1.pt", "env_cfg.json", "train_cfg.json"):
+    for f in ("model_2.pt", "env_state_model_2.pt", "env_cfg.json", "train_cfg.json"):
         assert (run / f).is_file(), f
-    assert checkpoints(str(run)) == [0, 1]
+    assert checkpoints(str(run)) == [2]  # model_<N>.pt holds N updates
     assert list(run.glob("events.out.tfevents.*")), os.listdir(run)
 
     env_cfg = json.loads((run / "env_cfg.json").read_text())
@@ -144,14 +144,14 @@ def test_train_writes_run_dir(trained):
     assert env_cfg["rewards"]["scales"]["feet_air_time"] == 2.5
     assert train_cfg["algorithm"]["entropy_coef"] == 0.003
 
-    ckpt = torch.load(run / "model_1.pt", weights_only=False, map_location="cpu")
-    assert ckpt["iter"] == 1 and "actor_state_dict" in ckpt and "optimizer_state_dict" in ckpt
+    ckpt = torch.load(run / "model_2.pt", weights_only=False, map_location="cpu")
+    assert ckpt["iter"] == 2 and "actor_state_dict" in ckpt and "optimizer_state_dict" in ckpt
     assert not list(run.glob(".*.tmp")), "atomic save left a temporary file"
 
 
 def test_play_uses_latest_run_and_exports(trained, played):
     s = played.summary
-    assert Path(s["checkpoint"]) == trained.run_dir / "model_1.pt"
+    assert Path(s["checkpoint"]) == trained.run_dir / "model_2.pt"
     assert math.isfinite(s["lin_vel_error"]) and s["lin_vel_error"] >= 0.0
     assert math.isfinite(s["mean_reward_per_step"])
     assert s["nonfinite_resets"] == 0
@@ -176,13 +176,14 @@ def test_play_uses_latest_run_and_exports(trained, played):
 
 def test_resume_starts_from_loaded_iteration(trained, resumed):
     out = resumed.proc.stdout
-    assert f"resuming from {trained.run_dir / 'model_1.pt'}" in out, out[-2000:]
+    assert f"resuming from {trained.run_dir / 'model_2.pt'}" in out, out[-2000:]
     assert resumed.run_dir != trained.run_dir
-    its = checkpoints(str(resumed.run_dir))
-    assert its and its[0] >= 1, its  # a fresh run would have written model_0.pt
-    ckpt = torch.load(resumed.run_dir / f"model_{its[-1]}.pt", weights_only=False, map_location="cpu")
-    assert ckpt["iter"] >= 1
-    assert checkpoints(str(trained.run_dir)) == [0, 1]  # the resumed-from run is left alone
+    assert checkpoints(str(resumed.run_dir)) == [3]  # update 3 follows the checkpoint's 2: no number repeats
+    ckpt = torch.load(resumed.run_dir / "model_3.pt", weights_only=False, map_location="cpu")
+    assert ckpt["iter"] == 3
+    assert checkpoints(str(trained.run_dir)) == [2]  # the resumed-from run is left alone
+    # the run was trained with another --set: its episodes are not continued, and one line says why
+    assert "the env's episodes (the env config differs from the run's (rewards.scales.feet_air_time" in out, out
 
 
 def test_resume_without_the_runs_set_says_what_differs(resumed):
@@ -191,6 +192,18 @@ def test_resume_without_the_runs_set_says_what_differs(resumed):
     assert any("rewards.scales.feet_air_time: 2.5 -> 1.0" in ln for ln in notes), notes
     assert any("algorithm.entropy_coef: 0.003 -> 0.01" in ln for ln in notes), notes
     assert len(notes) == 2, notes  # num_envs, run names and max_iterations may differ without a note
+
+
+def test_a_resume_that_fails_to_start_leaves_no_run_folder(trained, resumed):
+    before = set(list_runs(str(trained.logs / TASK)))
+    p = cli(
+        "train.py",
+        *("--task", TASK, "--num_envs", "4", "--max_iterations", "1", "--resume"),
+        *("--load_run", str(trained.run_dir), "--set", "train.actor.hidden_dims=[32]"),
+        logs_root=trained.logs,
+    )
+    assert "the actor network does not match the config" in one_line_error(p)
+    assert set(list_runs(str(trained.logs / TASK))) == before
 
 
 def test_latest_run_skips_runs_without_checkpoints(tmp_path):
@@ -207,6 +220,7 @@ def test_latest_run_skips_runs_without_checkpoints(tmp_path):
 
 # ============================================================================ user errors (one line, no traceback)
 FAKE_RUN = "2024-01-01_00-00-00_ci"
+OTHER_TASK_RUN = "2024-01-02_00-00-00_teacher"  # a go2_traverse checkpoint in go2_flat's folder
 ERROR_CASES = {  # id: (script, args, text the error line must contain)
     "train-unknown-task": ("train.py", ["--task", "nope"], "unknown task 'nope'"),
     "play-unknown-task": ("play.py", ["--task", "nope"], "unknown task 'nope'"),
@@ -222,6 +236,31 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
         ["--load_run", FAKE_RUN, "--checkpoint", "5", "--num_envs", "2", "--steps", "2"],
         "corrupt",
     ),
+    # issue 28: settings outside their physical range, and stops that were not one line
+    "added-mass": ("train.py", ["--num_envs", "2", "--set", "env.events.added_mass.range=[-100,-50]"], "[-50, 50] kg"),
+    "tilt": ("train.py", ["--num_envs", "2", "--set", "env.terminations.tilt.max_gravity_z=-1.5"], "[-1, 0]"),
+    "sigma-0": (
+        "train.py",
+        ["--num_envs", "2", "--set", "env.rewards.params.tracking_lin_vel.sigma=0"],
+        "env.rewards.params.tracking_lin_vel.sigma = 0 is outside its range: (0, inf)",
+    ),
+    "push-negative": ("train.py", ["--num_envs", "2", "--set", "env.events.push.max_vel_xy=-1"], "[0, 10] m/s"),
+    "friction-one-value": (
+        "train.py",
+        ["--num_envs", "2", "--set", "env.events.friction.range=[0.5]"],
+        "env.events.friction.range = [0.5] is outside its range: [low, high]",
+    ),
+    "max-iterations-0": ("train.py", ["--max_iterations", "0"], "--max_iterations must be at least 1"),
+    "save-interval-0": (
+        "train.py",
+        ["--set", "train.runner.save_interval=0"],
+        "train.runner.save_interval = 0 is outside its range: whole numbers in [1, inf)",
+    ),
+    "resume-other-task": (
+        "train.py",
+        ["--resume", "--load_run", OTHER_TASK_RUN, "--num_envs", "2"],
+        "was trained on task 'go2_traverse', not 'go2_flat'",
+    ),
 }
 
 
@@ -233,6 +272,10 @@ def error_runs(tmp_path_factory):
     run = logs / TASK / FAKE_RUN
     run.mkdir(parents=True)
     (run / "model_5.pt").write_bytes(bytes(range(256)) * 4)
+    other = logs / TASK / OTHER_TASK_RUN
+    other.mkdir()
+    torch.save({"actor_state_dict": {}, "iter": 1}, other / "model_1.pt")
+    (other / "env_cfg.json").write_text(json.dumps({"task": "go2_traverse"}))
     width = max(1, min(4, os.cpu_count() or 1))  # more processes than cores only slows every one down
     pending, running, results = list(ERROR_CASES), {}, {}
     while pending or running:
@@ -252,7 +295,7 @@ def test_user_error_is_one_line(error_runs, case):
 
 
 def test_failed_commands_leave_no_run_dir(error_runs):
-    assert list_runs(str(error_runs.logs / TASK)) == [FAKE_RUN]
+    assert list_runs(str(error_runs.logs / TASK)) == [FAKE_RUN, OTHER_TASK_RUN]
     assert not (error_runs.logs / TASK / "exported").exists()
 
 
@@ -299,14 +342,14 @@ def test_time_limit_saves_and_stops_after_the_iteration_it_passes(tmp_path):
     cfg.runner.time_limit_s = 1e-3  # passed by the end of the first iteration
     runner = make_runner(env, cfg, log_dir=str(tmp_path), device="cpu")
     runner.learn(num_learning_iterations=1000)
-    assert checkpoints(str(tmp_path)) == [0]  # stopped after iteration 0, with its checkpoint
-    ckpt = torch.load(tmp_path / "model_0.pt", weights_only=False, map_location="cpu")
-    assert ckpt["iter"] == 0 and "actor_state_dict" in ckpt
+    assert checkpoints(str(tmp_path)) == [1]  # stopped after the first update, with its checkpoint
+    ckpt = torch.load(tmp_path / "model_1.pt", weights_only=False, map_location="cpu")
+    assert ckpt["iter"] == 1 and "actor_state_dict" in ckpt
 
     _, cfg = task_registry.make_cfgs(TASK)  # no limit: the iteration count decides, as in rsl-rl
     runner = make_runner(env, cfg, log_dir=str(tmp_path / "plain"), device="cpu")
     runner.learn(num_learning_iterations=2)
-    assert checkpoints(str(tmp_path / "plain"))[-1] == 1
+    assert checkpoints(str(tmp_path / "plain")) == [2]
 
 
 # ============================================================================ the one-line guard and its error types

@@ -106,15 +106,18 @@ def test_a_robot_that_went_around_the_obstacle_does_not_pass():
 @pytest.mark.parametrize(
     "args, text",
     [
-        (["--episode_s", "0"], "--episode_s must be positive"),
-        (["--episode_s", "-2"], "--episode_s must be positive"),
+        (["--episode_s", "0"], "--episode_s = 0 is outside its range: (0, 3600] s"),
+        (["--episode_s", "-2"], "--episode_s = -2 is outside its range"),
+        (["--episode_s", "inf"], "--episode_s = inf is outside its range"),  # was an OverflowError traceback
         (["--episode_s", "0.01"], "shorter than two policy steps"),
         (["--num_envs", "0"], "--num_envs must be at least 1"),
-        (["--speed", "-0.5"], "--speed must be positive"),
+        (["--speed", "-0.5"], "--speed = -0.5 is outside its range: (0, 5] m/s"),
+        (["--speed", "nan"], "--speed = nan is outside its range"),  # every env "fell by contact" before
         (["--speeds", "0.2"], "--speeds needs --speed_sweep"),
-        (["--speed_sweep", "--episode_s", "0"], "--episode_s must be positive"),
+        (["--speed_sweep", "--episode_s", "0"], "--episode_s = 0 is outside its range"),
         (["--speed_sweep", "--speeds", "0.2,fast"], "comma-separated numbers"),
-        (["--speed_sweep", "--speeds", "0.2,-0.4"], "non-negative"),
+        (["--speed_sweep", "--speeds", "0.2,-0.4"], "--speeds = [0.2, -0.4] is outside its range"),
+        (["--speed_sweep", "--speeds", "nan,0.5"], "--speeds = [nan, 0.5] is outside its range"),  # printed NaN
         (["--speed_sweep", "--num_envs", "2", "--speeds", "0.2,0.4,0.6"], "fewer than the 3 speeds"),
         (["--speed_sweep", "--episode_s", "2", "--settle_s", "2"], "--settle_s must be in"),
     ],

@@ -68,6 +68,28 @@ def test_shipped_flat_policy_walks_in_plain_mujoco(tmp_path):
     out = sim2sim("--policy", str(bad / "policy.onnx"), "--obstacle", "none", ok=False)
     assert out.returncode == 1 and out.stderr.strip().startswith("error:") and "joint order" in out.stderr
 
+    # the stops of issue 28, each one line: the weights file missing, a truncated policy.json, a speed that is NaN
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    shutil.copy(exported / "policy.onnx", lone / "policy.onnx")
+    shutil.copy(exported / "policy.json", lone / "policy.json")
+    out = sim2sim("--policy", str(lone / "policy.onnx"), "--obstacle", "none", "--seconds", "0.1", ok=False)
+    assert one_line(out) and "policy.onnx.data, the file its weights are in, is not beside it" in out.stderr
+    cut = tmp_path / "cut"
+    shutil.copytree(exported, cut)
+    text = (cut / "policy.json").read_text()
+    (cut / "policy.json").write_text(text[: len(text) // 2])
+    out = sim2sim("--policy", str(cut / "policy.onnx"), "--obstacle", "none", ok=False)
+    assert one_line(out) and f"{cut / 'policy.json'} is not valid JSON" in out.stderr
+    out = sim2sim("--policy", str(exported / "policy.onnx"), "--speed", "nan", ok=False)
+    assert one_line(out) and "--speed = nan is outside its range" in out.stderr
+
+
+def one_line(out: subprocess.CompletedProcess) -> bool:
+    """A failed run that printed exactly one ``error: ...`` line and no traceback."""
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    return out.returncode == 1 and len(lines) == 1 and lines[0].startswith("error: ")
+
 
 def test_student_export_runs_on_every_obstacle_and_teacher_is_refused(tmp_path):
     logs = str(tmp_path)

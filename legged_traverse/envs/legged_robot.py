@@ -24,6 +24,7 @@ from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
 from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.declared_ranges import check_env_cfg
 from legged_traverse.utils.host_syncs import env_mask
 from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
 
@@ -67,6 +68,7 @@ class LeggedRobot(VecEnv):
         self.max_episode_length = int(math.ceil(self.max_episode_length_s / self.policy_dt))
 
         self._init_indices()
+        check_env_cfg(cfg, base_mass=self.nominal_base_mass)  # every setting in its range, once
         self._init_buffers()
         self.reward_terms = resolve_reward_terms(
             class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)

@@ -27,16 +27,14 @@ def evaluation_cfgs(args, configure=None):
     env is made (e.g. one obstacle type at one value).
 
     Raises:
-        ValueError: a task without obstacles, a speed that is not positive, or an episode shorter than two policy
-            steps.
+        ValueError: a task without obstacles, an option outside its declared range (``--speed``, ``--episode_s``, ...,
+            checked by ``apply_overrides``), or an episode shorter than two policy steps.
     """
     env_cfg, train_cfg = task_registry.make_cfgs(args.task)
     apply_overrides(env_cfg, train_cfg, args)
     configure_for_play(env_cfg)
     if not isinstance(env_cfg, ObstacleTaskCfg):
         raise ValueError(f"task {args.task!r} has no obstacles to evaluate")
-    if args.speed <= 0.0:
-        raise ValueError(f"--speed must be positive, got {args.speed}")
     check_episode_s(args.episode_s, env_cfg.sim.dt * env_cfg.control.decimation)
     env_cfg.obstacles.curriculum = False
     env_cfg.terminations.stall.timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as always

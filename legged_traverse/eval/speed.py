@@ -14,21 +14,23 @@ import torch
 from legged_traverse.eval.episodes import FirstEpisodes
 from legged_traverse.eval.loading import evaluation_cfgs
 from legged_traverse.eval.rollout import policy_steps
+from legged_traverse.utils.declared_ranges import RANGES
 
 DEFAULT_SPEEDS = (0.2, 0.4, 0.6, 0.8, 1.0)  # [m/s]
 FAR_AHEAD_X = 100.0  # [m] the obstacle's front edge: far beyond any episode's reach
 
 
 def parse_speeds(text: str) -> list[float]:
-    """``"0.2,0.5"`` -> [0.2, 0.5]; raises ValueError for an empty list, a non-number or a negative speed."""
+    """``"0.2,0.5"`` -> [0.2, 0.5]; raises ValueError for an empty list, a non-number or a speed outside its range."""
     try:
         speeds = [float(s) for s in text.split(",") if s.strip()]
     except ValueError:
         raise ValueError(f"--speeds {text!r}: expected comma-separated numbers, e.g. 0.2,0.5") from None
     if not speeds:
         raise ValueError(f"--speeds {text!r}: expected at least one speed")
-    if min(speeds) < 0.0:
-        raise ValueError(f"--speeds {text!r}: speeds must be non-negative")
+    why = RANGES.problem("--speeds", speeds)  # NaN, inf, negative, beyond the Go2
+    if why:
+        raise ValueError(why)
     return speeds
 
 

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from legged_traverse.sim.actuators import apply_pd_law
+from legged_traverse.utils.declared_ranges import check_options
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -66,7 +67,7 @@ class Controller:
         import onnxruntime as ort
 
         self.meta = meta
-        self.sess = ort.InferenceSession(onnx_path)
+        self.sess = _session(ort, onnx_path)
         self.inputs = [i.name for i in self.sess.get_inputs()]
         if self.inputs not in (["obs"], ["obs", "history_in", "h_in"]):
             raise ValueError(f"{onnx_path}: inputs {self.inputs} need privileged state (a teacher?); export a student")
@@ -130,6 +131,42 @@ class Controller:
         clip = self.meta["clip_actions"]
         self.actions = np.clip(out[0], -clip, clip).astype(np.float32)
         return self.actions
+
+
+def _session(ort, onnx_path: str):
+    """The onnxruntime session of ``onnx_path``; a file it cannot load (its weights file missing, ...) is one line.
+
+    Raises:
+        FileNotFoundError: the ``<name>.data`` file that the export keeps the weights in is not beside it.
+        ValueError: onnxruntime cannot load the file for another reason.
+    """
+    data = onnx_path + ".data"
+    try:
+        return ort.InferenceSession(onnx_path)
+    except Exception as e:  # onnxruntime's own error types, several of them
+        if not os.path.isfile(data):
+            raise FileNotFoundError(
+                f"{onnx_path} cannot be loaded: {os.path.basename(data)}, the file its weights are in, is not "
+                "beside it (copy both files play.py exported)"
+            ) from None
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ValueError(f"onnxruntime cannot load {onnx_path}: {first}") from None
+
+
+def read_metadata(path: str) -> dict:
+    """The exported ``policy.json`` at ``path``; a truncated or foreign file is one line naming it.
+
+    Raises:
+        ValueError: not JSON, or not a JSON object.
+    """
+    try:
+        with open(path) as f:
+            meta = json.load(f)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{path} is not valid JSON (cut off, or not a policy.json?): {e}") from None
+    if not isinstance(meta, dict):
+        raise ValueError(f"{path} holds a JSON {type(meta).__name__}, not the object play.py writes")
+    return meta
 
 
 def run_episode(onnx_path: str, meta: dict, boxes: list, goal_x: float, speed: float, seconds: float) -> dict:
@@ -198,10 +235,10 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     meta_path = os.path.join(os.path.dirname(os.path.abspath(a.policy)), "policy.json")
     try:
+        check_options(a)  # --speed, --seconds: finite, in their ranges
         if not os.path.isfile(a.policy) or not os.path.isfile(meta_path):
             raise FileNotFoundError(f"need {a.policy} and {meta_path} (play.py writes both)")
-        with open(meta_path) as f:
-            meta = json.load(f)
+        meta = read_metadata(meta_path)
         obstacles = meta.get("obstacles", {})
         if a.obstacle == "none":
             cases = {"flat": ([], meta["init_base_pos"][0] + a.speed * a.seconds * 0.5)}
@@ -217,7 +254,10 @@ def main(argv: list[str] | None = None) -> int:
         results = {
             name: run_episode(a.policy, meta, boxes, goal, a.speed, a.seconds) for name, (boxes, goal) in cases.items()
         }
-    except (ValueError, FileNotFoundError, KeyError) as e:
+    except KeyError as e:
+        print(f"error: {meta_path} has no {e} (written by an older or another exporter?)", file=sys.stderr)
+        return 1
+    except (ValueError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     for name, r in results.items():

@@ -23,6 +23,7 @@ from legged_traverse.eval.episodes import FirstEpisodes
 from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.terrain.course import make_obstacles
+from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
 from legged_traverse.utils.cli import base_parser, one_line_errors
 from legged_traverse.utils.math import roll_from_gravity
 
@@ -65,7 +66,14 @@ def trace(env, policy, steps: int, every: int) -> dict:
 
 
 def one_obstacle(name: str, value: float):
-    """A ``configure`` for ``evaluation_cfgs``: every env gets obstacle ``name`` at ``value``."""
+    """A ``configure`` for ``evaluation_cfgs``: every env gets obstacle ``name`` at ``value``.
+
+    Raises:
+        ValueError: ``value`` outside the type's range (:meth:`~legged_traverse.terrain.obstacles.base.Obstacle.
+            value_bounds`), named as ``--value``.
+    """
+    if name in OBSTACLE_TYPES:  # an unknown name: the course says which are known
+        OBSTACLE_TYPES[name].check_value(value, "--value")
 
     def configure(env_cfg):
         env_cfg.obstacles.proportions = {name: 1.0}
@@ -88,9 +96,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--episode_s", type=float, default=10.0)
     p.add_argument("--every_s", type=float, default=0.5, help="seconds between printed rows")
     p.set_defaults(task="go2_traverse", num_envs=16)
-    args = p.parse_args(argv)
-    if args.every_s <= 0.0:
-        raise ValueError(f"--every_s must be positive, got {args.every_s}")
+    args = p.parse_args(argv)  # --every_s, --speed, ...: held to their ranges by evaluation_cfgs
     env_cfg, train_cfg = evaluation_cfgs(args, one_obstacle(args.obstacle, args.value))
     env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
     out = trace(env, policy, steps, every=max(1, round(args.every_s / env.policy_dt)))

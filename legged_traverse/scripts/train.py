@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 
 import legged_traverse
 import legged_traverse.tasks  # noqa: F401  (the built-in tasks' terms)
@@ -34,9 +35,10 @@ def train(args):
     r = train_cfg.runner
 
     resume_path = None
-    if r.resume:  # resolve and read before creating anything, so a missing or corrupt checkpoint fails fast
+    if r.resume:  # resolve and read before creating anything, so a missing, corrupt or foreign checkpoint fails fast
         resume_path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
         load_checkpoint_file(resume_path, required_key=runner_class(train_cfg).checkpoint_key)
+        check_same_task(resume_path, args.task)
         if ranks.is_main:
             warn_config_drift(os.path.dirname(resume_path), env_cfg, train_cfg)
     teacher_path = None
@@ -62,14 +64,18 @@ def train(args):
         save_yaml_or_json(
             {**class_to_dict(train_cfg), "world_size": ranks.world_size}, os.path.join(log_dir, "train_cfg.json")
         )
-
-    runner = make_runner(env, train_cfg, log_dir, device)
-    if resume_path:
-        print(f"rank {ranks.rank}: resuming from {resume_path}")
-        runner.resume(resume_path, map_location=device)
-    elif teacher_path:
-        print(f"teacher: {teacher_path}")
-        runner.load_teacher(teacher_path)
+    try:
+        runner = make_runner(env, train_cfg, log_dir, device)
+        if resume_path:
+            print(f"rank {ranks.rank}: resuming from {resume_path}")
+            runner.resume(resume_path, map_location=device)
+        elif teacher_path:
+            print(f"teacher: {teacher_path}")
+            runner.load_teacher(teacher_path)
+    except BaseException:  # a start that fails (networks that do not fit the checkpoint, ...) leaves no run folder
+        if log_dir:
+            shutil.rmtree(log_dir, ignore_errors=True)
+        raise
     where = f"rank {ranks.rank}/{ranks.world_size} " if ranks.distributed else ""
     print(f"{where}training {args.task} on {device} with {env.num_envs} envs -> {log_dir or '(rank 0 logs)'}")
     try:
@@ -77,6 +83,22 @@ def train(args):
     finally:
         shutdown()
     return log_dir, runner
+
+
+def check_same_task(checkpoint: str, task: str) -> None:
+    """Refuse a checkpoint trained on another task (as its run's ``env_cfg.json`` says), before anything is built.
+
+    Raises:
+        ValueError: the run names another task.
+    """
+    path = os.path.join(os.path.dirname(os.path.abspath(checkpoint)), "env_cfg.json")
+    try:
+        with open(path) as f:
+            trained_on = json.load(f).get("task")
+    except (OSError, ValueError, AttributeError):
+        return  # no readable record: the networks' check in the runner still applies
+    if trained_on and trained_on != task:
+        raise ValueError(f"--resume: {checkpoint} was trained on task {trained_on!r}, not {task!r}")
 
 
 # The groups whose change alters what a resumed run learns; the rest (num_envs, run names, ...) may differ freely.

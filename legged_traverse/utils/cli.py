@@ -13,6 +13,7 @@ import numpy as np
 import torch
 
 from legged_traverse.utils.config import set_dotted
+from legged_traverse.utils.declared_ranges import check_options, check_train_cfg
 
 # Error classes of other packages that are the user's to fix, as "module:Class". They are looked up in sys.modules
 # when an error is caught, so this module imports neither package (an error of a module never imported cannot have
@@ -94,7 +95,11 @@ def default_device(requested: str | None) -> str:
 
 
 def apply_overrides(env_cfg, train_cfg, args) -> None:
-    """Apply the CLI's values to fresh config instances (never to the registered classes)."""
+    """Apply the CLI's values to fresh config instances (never to the registered classes).
+
+    The numeric options and the train config are then held to their declared ranges
+    (:mod:`legged_traverse.utils.declared_ranges`); the env config is, when the env binds it.
+    """
     if args.num_envs is not None:
         if args.num_envs < 1:
             raise ValueError(f"--num_envs must be at least 1, got {args.num_envs}")
@@ -103,8 +108,8 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
     if args.seed is not None:
         train_cfg.seed = args.seed
     if args.max_iterations is not None:
-        if args.max_iterations < 0:
-            raise ValueError(f"--max_iterations must be non-negative, got {args.max_iterations}")
+        if args.max_iterations < 1:  # 0 would save an untrained model under a trained model's name
+            raise ValueError(f"--max_iterations must be at least 1, got {args.max_iterations}")
         r.max_iterations = args.max_iterations
     if getattr(args, "time_limit", None) is not None:
         if args.time_limit <= 0:
@@ -123,6 +128,8 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
     for text in getattr(args, "set", None) or []:
         target, path, value = parse_setting(text)
         set_dotted(env_cfg if target == "env" else train_cfg, path, value)
+    check_options(args)
+    check_train_cfg(train_cfg)
 
 
 def seed_everything(seed: int) -> None:

@@ -23,6 +23,9 @@ from __future__ import annotations
 import torch
 
 OBSTACLE_TYPES: dict[str, type["Obstacle"]] = {}
+# How far a difficulty value may go beyond the span of its type's declared train/test ranges (an override, a traced
+# value): a factor, so a 5 m crack (ranges 0.28-0.38 m) is refused as a typo while a harder or easier study fits.
+RANGE_FACTOR = 2.0
 
 
 class Obstacle:
@@ -59,6 +62,22 @@ class Obstacle:
             setattr(self, key, value)
         self.validate()
 
+    @classmethod
+    def value_bounds(cls) -> tuple[float, float]:
+        """``(low, high)`` a difficulty value may take: the declared ranges' span, widened by :data:`RANGE_FACTOR`."""
+        values = [float(v) for v in (*cls.train_range, *cls.test_range)]
+        return min(values) / RANGE_FACTOR, max(values) * RANGE_FACTOR
+
+    @classmethod
+    def check_value(cls, value: float, key: str) -> None:
+        """Raise ValueError (one line naming ``key``) for a difficulty value outside :meth:`value_bounds`."""
+        lo, hi = cls.value_bounds()
+        if not lo <= float(value) <= hi:  # NaN too
+            raise ValueError(
+                f"{key} = {value} is outside the range of obstacle {cls.name!r}: [{lo:g}, {hi:g}] ({cls.measures}; "
+                f"{RANGE_FACTOR:g}x around its train/test ranges)"
+            )
+
     def validate(self) -> None:
         """Raise ValueError for impossible settings (called at start-up)."""
         for label in ("train_range", "test_range"):
@@ -76,6 +95,8 @@ class Obstacle:
                     f"obstacle {self.name!r}: {label} = {list(rng)} is reversed; it is [easy, hard] with {order} "
                     f"({self.measures})"
                 )
+            for v in rng:
+                type(self).check_value(v, f"env.obstacles.overrides.{self.name}.{label}")
         if self.num_boxes < 1:
             raise ValueError(f"obstacle {self.name!r}: num_boxes must be at least 1")
 
