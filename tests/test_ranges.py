@@ -19,7 +19,7 @@ from legged_traverse.registry import task_registry
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
 from legged_traverse.utils.cli import apply_overrides, base_parser
 from legged_traverse.utils.config import class_to_dict
-from legged_traverse.utils.declared_ranges import check_env_cfg, check_options, check_train_cfg
+from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg, check_options, check_train_cfg
 from legged_traverse.utils.ranges import RANGES, Range, numeric_leaves
 
 GO2_BASE_MASS = 6.921  # [kg] the base body's mass in resources/robots/go2/go2.xml
@@ -50,7 +50,8 @@ def test_every_numeric_setting_of_every_task_has_a_declared_range_or_a_named_exe
 @pytest.mark.parametrize("task", task_registry.names)
 def test_every_task_lies_inside_its_declared_ranges(task):
     env_cfg, train_cfg = task_registry.make_cfgs(task)
-    check_env_cfg(env_cfg, base_mass=GO2_BASE_MASS)
+    check_env_cfg(env_cfg)
+    check_added_mass(env_cfg, GO2_BASE_MASS)
     check_train_cfg(train_cfg)
 
 
@@ -84,7 +85,8 @@ def test_env_setting_outside_its_range_is_one_line_naming_key_value_and_range(ke
     env_cfg, _ = task_registry.make_cfgs("go2_traverse")
     _set(env_cfg, key, value)
     with pytest.raises(ValueError) as e:
-        check_env_cfg(env_cfg, base_mass=GO2_BASE_MASS)
+        check_env_cfg(env_cfg)
+        check_added_mass(env_cfg, GO2_BASE_MASS)
     msg = str(e.value)
     assert "\n" not in msg and f"env.{key} = " in msg and text in msg, msg
 

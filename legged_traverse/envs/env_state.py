@@ -6,8 +6,8 @@ The state is taken generically, so that a buffer a later change adds is kept too
   timers, domain-randomisation draws, per-env memory, counters), the dicts of them (``episode_sums``,
   ``event_countdown``, ...), the last observations (a ``TensorDict``) and every number attribute (the policy-step
   counter ``common_step_counter``);
-- the same of each object the env names in ``env_state_parts`` (the traverse task's obstacle course and penetrable
-  walls: levels, sides, boxes, fall rates, solid/penetrable draws);
+- the same of each object the env names in its class attribute ``env_state_parts`` (a tuple of attribute names; the
+  traverse task's obstacle course and penetrable walls: levels, sides, boxes, fall rates, solid/penetrable draws);
 - the physics, :meth:`~legged_traverse.sim.warp_sim.WarpSim.state_dict`: qpos, qvel, ctrl, the solver's warm start,
   sensors, and what domain randomisation and the course wrote into the per-world model fields.
 
@@ -73,7 +73,7 @@ def capture(env) -> dict:
         "env_class": type(env).__name__,
         "config": _config(env),
         "attributes": _attributes(env),
-        "parts": {name: _attributes(getattr(env, name)) for name in env.env_state_parts},
+        "parts": {name: _attributes(getattr(env, name)) for name in getattr(env, "env_state_parts", ())},
         "sim": env.sim.state_dict(),
     }
 

@@ -24,7 +24,7 @@ from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim, body_ids
 from legged_traverse.utils.config import class_to_dict
-from legged_traverse.utils.declared_ranges import check_env_cfg
+from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg
 from legged_traverse.utils.host_syncs import env_mask
 from legged_traverse.utils.math import projected_gravity, quat_rotate_inverse, yaw_from_quat
 
@@ -49,7 +49,7 @@ class LeggedRobot(VecEnv):
             raise ValueError(f"num_envs must be at least 1, got {self.num_envs}")
         self.num_actions = int(cfg.env.num_actions)
         self._validate_cfg()
-
+        check_env_cfg(cfg)  # every numeric setting in its declared range, before anything is built
         self.scene = self._build_scene()
         self.sim = WarpSim(
             self.scene.model,
@@ -68,7 +68,7 @@ class LeggedRobot(VecEnv):
         self.max_episode_length = int(math.ceil(self.max_episode_length_s / self.policy_dt))
 
         self._init_indices()
-        check_env_cfg(cfg, base_mass=self.nominal_base_mass)  # every setting in its range, once
+        check_added_mass(cfg, self.nominal_base_mass)  # the base keeps a positive mass
         self._init_buffers()
         self.reward_terms = resolve_reward_terms(
             class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)
@@ -488,8 +488,6 @@ class LeggedRobot(VecEnv):
 
     def load_curriculum_state(self, state: dict) -> None:
         """Restore what :meth:`curriculum_state` returned; nothing here, as the base env has no curriculum."""
-
-    env_state_parts: tuple[str, ...] = ()  # attributes whose objects hold per-env state too (a task names its own)
 
     def env_state(self) -> dict:
         """Everything a resume needs to continue these episodes exactly (:mod:`legged_traverse.envs.env_state`)."""

@@ -153,23 +153,28 @@ R("--iterations", WHOLE_1)
 R("--max_points", WHOLE_1)
 
 
-def check_env_cfg(cfg: Any, base_mass: float | None = None) -> None:
-    """Hold every numeric setting of an env config (instance or dict) to its range; ``base_mass`` [kg] from the model.
+def check_env_cfg(cfg: Any) -> None:
+    """Hold every numeric setting of an env config (instance or dict) to its declared range.
 
     Raises:
         ValueError: one line naming the key, the value and the range.
     """
-    tree = cfg if isinstance(cfg, dict) else class_to_dict(cfg)
-    check_tree(tree, "env")
-    added = (tree.get("events") or {}).get("added_mass")
-    if base_mass is not None and isinstance(added, dict) and is_number(added["range"][0]):
-        low = float(added["range"][0])
-        if not base_mass + low > 0.0:
-            shown = show_value(added["range"])
-            raise ValueError(
-                f"env.events.added_mass.range = {shown} leaves the base {base_mass + low:g} kg: its low end must be "
-                f"above -{base_mass:g} kg, the base's mass in the model"
-            )
+    check_tree(cfg if isinstance(cfg, dict) else class_to_dict(cfg), "env")
+
+
+def check_added_mass(cfg: Any, base_mass: float) -> None:
+    """Hold ``events.added_mass.range`` to a positive base mass (``base_mass`` [kg]: the model's, when bound).
+
+    Raises:
+        ValueError: one line naming the key, the value and the bound.
+    """
+    added = getattr(getattr(cfg, "events", None), "added_mass", None)
+    low = getattr(added, "range", [0.0])[0]
+    if is_number(low) and not base_mass + low > 0.0:
+        raise ValueError(
+            f"env.events.added_mass.range = {show_value(list(added.range))} leaves the base {base_mass + low:g} kg: "
+            f"its low end must be above -{base_mass:g} kg, the base's mass in the model"
+        )
 
 
 def check_train_cfg(cfg: Any) -> None:

@@ -3,7 +3,7 @@
 An env that can hand over its state (:class:`StatefulEnv`: physics, episode lengths, commands, observation history,
 domain-randomisation draws, ...) gets it saved in a file of its own beside each checkpoint, so a resume continues the
 episodes where the run stopped instead of drawing new ones. It is a file of its own because it grows with the env
-count (about 34 kB per env for go2_traverse, ~140 MB at 4096 envs) while the checkpoint does not: only the newest
+count (about 17 kB per env for go2_traverse, ~70 MB at 4096 envs) while the checkpoint does not: only the newest
 checkpoint's is kept (a resume from an older one starts fresh episodes and says so), and a checkpoint that travels
 alone (shipped, or sent back from a lent machine) still loads. The checkpoint names the file and a token written in
 both, so a file left by another save is never taken for it.
