@@ -22,6 +22,7 @@ numpy); no Warp generator is used.
 from __future__ import annotations
 
 import json
+import os
 from typing import Any
 
 import torch
@@ -63,7 +64,12 @@ def _attributes(obj: Any) -> dict[str, Any]:
 
 
 def _config(env) -> dict:
-    return json.loads(json.dumps(class_to_dict(env.cfg), default=str))
+    """The env's config as JSON, the robot file by its name: its folder is wherever the repository is checked out."""
+    cfg = json.loads(json.dumps(class_to_dict(env.cfg), default=str))
+    asset = cfg.get("asset")
+    if isinstance(asset, dict) and isinstance(asset.get("file"), str):
+        asset["file"] = os.path.basename(asset["file"])
+    return cfg
 
 
 def capture(env) -> dict:
