@@ -216,8 +216,9 @@ class WarpSim:
             mjw.step(self.model, self.data)
 
     def _capture(self) -> None:
-        # The first eager run compiles every kernel; a capture must not include module loading.
-        state = {k: self.data_view(k).clone() for k in ("qpos", "qvel", "ctrl", "act", "qacc_warmstart")}
+        # The first eager run compiles every kernel; a capture must not include module loading. The state before it is
+        # put back whole (time and sensors too), so the capture leaves no trace in what a checkpoint keeps.
+        state = self.state_dict()["data"]
         with wp.ScopedDevice(self.wp_device), wp.ScopedStream(self._stream):
             self._run_decimation()
             wp.synchronize_device(self.wp_device)

@@ -4,8 +4,9 @@ Keys are below ``env.`` / ``train.`` as ``--set`` writes them, options by their 
 is physics (a mass stays positive, gravity's z in the base frame is in [-1, 0], a friction coefficient is not
 negative) and otherwise what the code can run with (counts >= 1, probabilities in [0, 1]); upper bounds are set
 well past any sensible value, where a larger one would only be a typo (a 5 m crack, a 100 kg added mass). Every value
-must be finite unless its range says what ``inf`` means. :func:`check_env_cfg`, :func:`check_train_cfg` and
-:func:`check_options` are the checks; the machinery is :mod:`legged_traverse.utils.ranges`.
+must be finite unless its range says what ``inf`` means. :func:`check_env_cfg`, :func:`check_added_mass` (against the
+model's base mass), :func:`check_train_cfg` and :func:`check_options` are the checks; the machinery is
+:mod:`legged_traverse.utils.ranges`.
 """
 
 from __future__ import annotations
