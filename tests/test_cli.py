@@ -236,15 +236,10 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
         ["--load_run", FAKE_RUN, "--checkpoint", "5", "--num_envs", "2", "--steps", "2"],
         "corrupt",
     ),
-    # issue 28: settings outside their physical range, and stops that were not one line
+    # issue 28: settings outside their physical range (the others of its list in tests/test_ranges.py, in-process),
+    # and stops that were not one line
     "added-mass": ("train.py", ["--num_envs", "2", "--set", "env.events.added_mass.range=[-100,-50]"], "[-50, 50] kg"),
     "tilt": ("train.py", ["--num_envs", "2", "--set", "env.terminations.tilt.max_gravity_z=-1.5"], "[-1, 0]"),
-    "sigma-0": (
-        "train.py",
-        ["--num_envs", "2", "--set", "env.rewards.params.tracking_lin_vel.sigma=0"],
-        "env.rewards.params.tracking_lin_vel.sigma = 0 is outside its range: (0, inf)",
-    ),
-    "push-negative": ("train.py", ["--num_envs", "2", "--set", "env.events.push.max_vel_xy=-1"], "[0, 10] m/s"),
     "friction-one-value": (
         "train.py",
         ["--num_envs", "2", "--set", "env.events.friction.range=[0.5]"],
