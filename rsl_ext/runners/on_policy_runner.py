@@ -160,15 +160,20 @@ class LeggedRunnerMixin:
         deadline = time.monotonic() + float(self.time_limit_s) if self.time_limit_s else None
         total = self.current_learning_iteration + int(num_learning_iterations)
         interval = int(self.cfg["save_interval"])
-        plain_log = self.logger.log
+        plain_log, saved = self.logger.log, set()
+
+        def save_done(done: int) -> None:
+            if self.logger.writer is not None and done not in saved:
+                self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
+                saved.add(done)
 
         def log_then_check(*args, **kwargs):
             plain_log(*args, **kwargs)
             if isinstance(self.env, HealthCheckedEnv):
                 self.env.check_health()
             self.current_learning_iteration = done = int(kwargs.get("it", args[0] if args else 0)) + 1
-            if self.logger.writer is not None and (done % interval == 0 or done == total):
-                self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
+            if done % interval == 0 or done == total:
+                save_done(done)
             if deadline is not None and done < total and self._past(deadline):
                 raise _TimeLimitReached
 
@@ -179,7 +184,7 @@ class LeggedRunnerMixin:
         except _TimeLimitReached:
             done = self.current_learning_iteration
             if self.logger.writer is not None:
-                self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
+                save_done(done)
                 self.logger.stop_logging_writer()
             print(f"time limit of {float(self.time_limit_s):g} s reached: stopped after update {done}")
         finally:
