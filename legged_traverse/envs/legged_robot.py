@@ -16,7 +16,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from legged_traverse.envs import commands as cmd_fns
-from legged_traverse.envs import events
+from legged_traverse.envs import env_state, events
 from legged_traverse.envs.episode_logging import EpisodeLogging
 from legged_traverse.envs.model_indices import index_model
 from legged_traverse.envs.observations import ObservationGroup
@@ -28,6 +28,7 @@ from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg
 from legged_traverse.utils.host_syncs import env_mask, put_rows
 from legged_traverse.utils.math import quat_rotate_inverse
 from legged_traverse.utils.views import vector_rows
@@ -53,7 +54,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
             raise ValueError(f"num_envs must be at least 1, got {self.num_envs}")
         self.num_actions = int(cfg.env.num_actions)
         self._validate_cfg()
-
+        check_env_cfg(cfg)  # every numeric setting in its declared range, before anything is built
         self.scene = self._build_scene()
         self.sim = WarpSim(
             self.scene.model,
@@ -72,6 +73,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self.max_episode_length = int(math.ceil(self.max_episode_length_s / self.policy_dt))
 
         self._init_indices()
+        check_added_mass(cfg, self.nominal_base_mass)  # the base keeps a positive mass
         self._init_buffers()
         self.reward_terms = resolve_reward_terms(
             class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)
@@ -252,14 +254,11 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self._fresh = None  # a reset outside a step draws anew
 
     def check_health(self) -> None:
-        """Read the physics health flags on the host.
+        """Read the physics health flags on the host (a host sync: once per learning iteration, the runner's log step).
 
         Raises :class:`~legged_traverse.sim.warp_sim.SimOverflowError` on a contact/constraint buffer overflow since
-        the last check, and adds the worlds where EPA dropped a contact to ``epa_dropped_total``.
-
-        This is a host sync: call it once per learning iteration (the runner's log step). Once it has been called
-        from outside, :meth:`step` no longer checks by itself every ``sim.overflow_check_interval`` steps, so the
-        steps stay free of host syncs.
+        the last check, and adds the worlds where EPA dropped a contact to ``epa_dropped_total``. Once called from
+        outside, :meth:`step` no longer checks by itself every ``sim.overflow_check_interval`` steps.
         """
         self._health_checked_by_caller = True
         with torch.inference_mode():  # the counters are updated in the rollout, under rsl-rl's inference mode
@@ -302,7 +301,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self.base_quat = qpos[:, 3:7]
         # into the base frame in one rotation: the free joint's world-frame linear velocity, gravity, and world x and y
         # (R^T e_x and R^T e_y are the first two rows of R, whose first column is the heading: yaw = atan2(R10, R00))
-        world = torch.cat([qvel[:, None, 0:3], self._world_axes], dim=1)
+        world = torch.cat([qvel[:, None, 0:3], self._world_axes.expand(self.num_envs, 3, 3)], dim=1)
         base = quat_rotate_inverse(self.base_quat.unsqueeze(1), world)
         self.base_lin_vel, self.projected_gravity, x_row, y_row = base.unbind(1)
         self.base_yaw = torch.atan2(y_row[:, 0], x_row[:, 0])
@@ -480,7 +479,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         for e in self.reset_events:
             e.fn(self, mask)
 
-    # ================================================================== curriculum in checkpoints
+    # ================================================================== checkpoints: curriculum and env state
     def curriculum_state(self) -> dict:
         """Curriculum progress that a checkpoint keeps.
 
@@ -491,3 +490,11 @@ class LeggedRobot(EpisodeLogging, VecEnv):
 
     def load_curriculum_state(self, state: dict) -> None:
         """Restore what :meth:`curriculum_state` returned; nothing here, as the base env has no curriculum."""
+
+    def env_state(self) -> dict:
+        """Everything a resume needs to continue these episodes exactly (:mod:`legged_traverse.envs.env_state`)."""
+        return env_state.capture(self)
+
+    def load_env_state(self, state: dict) -> str | None:
+        """Restore an :meth:`env_state`; returns ``None``, or why it was not restored (another config, ...)."""
+        return env_state.restore(self, state)

@@ -65,5 +65,4 @@ def index_model(env) -> None:
     env._dof_q, env._dof_v = selector(env.qpos_idx, dev), selector(env.qvel_idx, dev)
     env._penalized, env._feet = selector(env.penalized_idx, dev), selector(env.feet_idx, dev)
     env._feet_bodies = selector(env.feet_body_ids, dev)
-    axes = torch.tensor([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], device=dev)  # gravity, world x, y
-    env._world_axes = axes.expand(env.num_envs, 3, 3)
+    env._world_axes = torch.tensor([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], device=dev)  # g, x, y
