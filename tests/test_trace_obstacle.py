@@ -8,7 +8,7 @@ import torch
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.scripts import trace_obstacle
-from legged_traverse.scripts.trace_obstacle import one_obstacle, trace
+from legged_traverse.scripts.trace_obstacle import one_obstacle, placement, trace
 
 
 def make_env(name: str, value: float, n: int = 4):
@@ -42,6 +42,8 @@ def test_a_robot_put_into_the_riser_touches_it_and_one_put_past_the_goal_passes(
         return torch.zeros(env.num_envs, env.num_actions)
 
     out = trace(env, place_then_stand, steps=10, every=5)
+    assert placement(env) == {"front_edge_x": start, "far_edge_x": start + 3.0, "goal_x": round(goal, 3)}
+    assert all(r["from_front_edge"] == pytest.approx(r["base_x"] - start, abs=2e-3) for r in out["rows"])
     assert [r["t"] for r in out["rows"]] == [round(5 * env.policy_dt, 2), round(10 * env.policy_dt, 2)]
     assert all(0.0 <= r["roll_deg"] < 30.0 for r in out["rows"])  # the bases stay near level here
     assert out["first_contacts"][0], "the robot pushed into the riser touched nothing"

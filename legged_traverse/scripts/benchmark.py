@@ -15,7 +15,6 @@ before and once after the timed phases (``env.check_health()``), as the runner d
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import json
 import sys
@@ -29,7 +28,7 @@ from legged_traverse.runner_factory import make_runner
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.tasks.protocols import CollisionTask
-from legged_traverse.utils.cli import default_device, one_line_errors, seed_everything
+from legged_traverse.utils.cli import add_device_arg, default_device, new_parser, one_line_errors, seed_everything
 
 
 def _sync(device: str) -> None:
@@ -153,16 +152,21 @@ def _collision_domain_timing(env, device: str, reps: int = 50) -> dict:
     }
 
 
+def build_parser():
+    """The arguments of benchmark: the task, the env counts, the device, the timed steps and iterations."""
+    p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("--task", default="go2_flat", help="registered task name")
+    p.add_argument("--num_envs", default="4096", help="one count or a comma-separated list, e.g. 4096,16384")
+    add_device_arg(p)
+    p.add_argument("--steps", type=int, default=200, help="steps per timed phase")
+    p.add_argument("--iterations", type=int, default=5, help="timed PPO iterations")
+    return p
+
+
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     """Benchmark ``--task`` at each count of ``--num_envs``; prints one JSON line per count."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--task", default="go2_flat")
-    p.add_argument("--num_envs", default="4096", help="one count or a comma-separated list, e.g. 4096,16384")
-    p.add_argument("--device", default=None)
-    p.add_argument("--steps", type=int, default=200, help="steps per timed phase")
-    p.add_argument("--iterations", type=int, default=5, help="timed PPO iterations")
-    a = p.parse_args(argv)
+    a = build_parser().parse_args(argv)
     counts = _env_counts(a.num_envs)
     device = default_device(a.device)
     for n in counts:

@@ -6,9 +6,7 @@ plots as one curve when their event files sit in one folder.
 
 from __future__ import annotations
 
-import argparse
-
-from legged_traverse.utils.cli import one_line_errors
+from legged_traverse.utils.cli import new_parser, one_line_errors
 
 DEFAULT_TAGS = ("Train/mean_reward", "/metrics/lin_vel_error", "Train/mean_episode_length")
 
@@ -43,15 +41,20 @@ def plot(run_dir: str, out_png: str, tags=DEFAULT_TAGS, title: str = "") -> dict
     return last
 
 
+def build_parser():
+    """The arguments of plot_curves: the run, the picture to write, its title and the tags."""
+    p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("run_dir", help="a run folder with TensorBoard event files")
+    p.add_argument("out_png", help="the picture to write")
+    p.add_argument("--title", default="", help="the figure's title (default: none)")
+    p.add_argument("--tags", nargs="+", default=list(DEFAULT_TAGS), help="TensorBoard scalar tags, one panel each")
+    return p
+
+
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     """Parse ``argv`` (default: ``sys.argv``), plot the run's curves and print each tag's last value."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("run_dir")
-    p.add_argument("out_png")
-    p.add_argument("--title", default="")
-    p.add_argument("--tags", nargs="+", default=list(DEFAULT_TAGS), help="TensorBoard scalar tags, one panel each")
-    a = p.parse_args(argv)
+    a = build_parser().parse_args(argv)
     print(plot(a.run_dir, a.out_png, tags=a.tags, title=a.title))
 
 

@@ -17,7 +17,6 @@ instrumentation. On CUDA a section is a pair of CUDA events (GPU time between th
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import json
 import sys
@@ -30,7 +29,7 @@ import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.runner_factory import make_runner
 from legged_traverse.tasks.traverse import collision
-from legged_traverse.utils.cli import default_device, one_line_errors, seed_everything
+from legged_traverse.utils.cli import add_device_arg, default_device, new_parser, one_line_errors, seed_everything
 from legged_traverse.utils.host_syncs import count_host_syncs
 
 # (owner attribute path relative to the env, method, section name); owners missing on a task are skipped.
@@ -250,17 +249,22 @@ def markdown(result: dict) -> str:
     return "\n".join(lines)
 
 
+def build_parser():
+    """The arguments of profile_step: the task, the envs, the device, the timed steps and iterations, the format."""
+    p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("--task", default="go2_traverse", help="registered task name")
+    p.add_argument("--num_envs", type=int, default=4096, help="number of parallel envs")
+    add_device_arg(p)
+    p.add_argument("--steps", type=int, default=50, help="timed env steps (and steps of the host-sync count)")
+    p.add_argument("--iterations", type=int, default=3, help="timed PPO iterations")
+    p.add_argument("--format", choices=("json", "md"), default="json", help="JSON, or a markdown table")
+    return p
+
+
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     """Parse ``argv`` (default: ``sys.argv``), profile, and print JSON or (``--format md``) markdown."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--task", default="go2_traverse")
-    p.add_argument("--num_envs", type=int, default=4096)
-    p.add_argument("--device", default=None)
-    p.add_argument("--steps", type=int, default=50, help="timed env steps (and steps of the host-sync count)")
-    p.add_argument("--iterations", type=int, default=3, help="timed PPO iterations")
-    p.add_argument("--format", choices=("json", "md"), default="json")
-    a = p.parse_args(argv)
+    a = build_parser().parse_args(argv)
     for flag in ("num_envs", "steps", "iterations"):
         if getattr(a, flag) < 1:
             raise ValueError(f"--{flag} must be at least 1, got {getattr(a, flag)}")

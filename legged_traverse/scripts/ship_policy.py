@@ -8,11 +8,10 @@ optimizer.
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 
-from legged_traverse.utils.cli import one_line_errors
+from legged_traverse.utils.cli import new_parser, one_line_errors
 from legged_traverse.utils.io import atomic_torch_save
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
 
@@ -37,13 +36,18 @@ def ship(checkpoint: str, dest: str) -> str:
     return out
 
 
+def build_parser():
+    """The arguments of ship_policy: the checkpoint and where it goes."""
+    p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("checkpoint", help="the run's model_<it>.pt (its env_cfg.json and train_cfg.json beside it)")
+    p.add_argument("dest", help="the folder to ship it to, e.g. resources/policies/<name>")
+    return p
+
+
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     """Parse ``argv`` (default: ``sys.argv``), :func:`ship` the checkpoint and print where it went."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("checkpoint")
-    p.add_argument("dest")
-    a = p.parse_args(argv)
+    a = build_parser().parse_args(argv)
     out = ship(a.checkpoint, a.dest)
     print(f"shipped {out} ({os.path.getsize(out) / 1e6:.1f} MB)")
 

@@ -8,14 +8,12 @@ rendered overview picture (``--png``).
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
-from legged_traverse.utils.cli import one_line_errors
+from legged_traverse.utils.cli import new_parser, one_line_errors
 
 SPACING = 2.0  # [m] between envs in the pictures
 
@@ -88,18 +86,23 @@ def render_png(env, info, path: str) -> None:
     fig.savefig(path, dpi=100)
 
 
-@one_line_errors
-def main(argv: list[str] | None = None) -> None:
-    """Parse ``argv`` (default: ``sys.argv``), stand the robots, then write the recording, mesh or picture asked for."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--task", default="go2_traverse")
+def build_parser():
+    """The arguments of show_course: the task, the levels, the ranges, and which of the three outputs to write."""
+    p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("--task", default="go2_traverse", help="registered task name")
     p.add_argument("--levels", type=int, nargs="+", default=[0, 5, 9], help="curriculum levels to show")
     p.add_argument("--test_ranges", action="store_true", help="use the test ranges of Table I")
     p.add_argument("--steps", type=int, default=25, help="env steps the robots stand before the snapshot")
-    p.add_argument("--rrd", default=None, help="write a rerun recording here")
-    p.add_argument("--mesh", default=None, help="export the course mesh here (.obj/.stl/.glb/.ply)")
-    p.add_argument("--png", default=None, help="render an overview picture here")
-    a = p.parse_args(argv)
+    p.add_argument("--rrd", default=None, help="write a rerun recording here (default: none)")
+    p.add_argument("--mesh", default=None, help="export the course mesh here, .obj/.stl/.glb/.ply (default: none)")
+    p.add_argument("--png", default=None, help="render an overview picture here (default: none)")
+    return p
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``), stand the robots, then write the recording, mesh or picture asked for."""
+    a = build_parser().parse_args(argv)
     env, info = build_showcase(a.task, a.levels, a.test_ranges)
     recorder = None
     if a.rrd:

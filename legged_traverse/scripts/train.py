@@ -63,7 +63,7 @@ def train(args):
             {**class_to_dict(train_cfg), "world_size": ranks.world_size}, os.path.join(log_dir, "train_cfg.json")
         )
 
-    runner = make_runner(env, train_cfg, log_dir, device)
+    runner = make_runner(env, train_cfg, log_dir, device, verbose=getattr(args, "verbose", False))
     if resume_path:
         print(f"rank {ranks.rank}: resuming from {resume_path}")
         runner.resume(resume_path, map_location=device)
@@ -102,17 +102,26 @@ def warn_config_drift(run_dir: str, env_cfg, train_cfg) -> None:
             print(f"note: resuming with a setting that differs from the run's {name}: {line}")
 
 
-@one_line_errors
-def main(argv: list[str] | None = None) -> None:
-    """Parse ``argv`` (default: ``sys.argv``) and :func:`train`."""
+def build_parser():
+    """train.py's arguments: legged_gym's, plus ``--time_limit``, ``--set``, ``--teacher_run`` and ``--distributed``."""
     p = base_parser("Train a legged_traverse task with rsl-rl-lib.")
-    p.add_argument("--teacher_run", default=None, help="student tasks: teacher run folder/name or .pt file")
+    p.add_argument(
+        "--teacher_run",
+        default=None,
+        help="student tasks: teacher run folder/name or .pt file (default: the task's, the shipped teacher)",
+    )
     p.add_argument(
         "--distributed",
         action="store_true",
         help="multi-GPU training under torchrun (also detected from torchrun's environment)",
     )
-    train(p.parse_args(argv))
+    return p
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv`` (default: ``sys.argv``) and :func:`train`."""
+    train(build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -34,27 +34,48 @@ def user_error_types() -> tuple[type[BaseException], ...]:
     return BUILTIN_USER_ERRORS + tuple(found)
 
 
-def base_parser(description: str) -> argparse.ArgumentParser:
-    """Return a parser with the arguments train.py and play.py share (legged_gym's names, plus ``--set``)."""
-    p = argparse.ArgumentParser(description=description)
-    p.add_argument("--task", default="go2_flat", help="registered task name")
-    p.add_argument("--num_envs", type=int, default=None, help="number of parallel envs (default: the task's)")
-    p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility (no viewer)")
-    p.add_argument("--resume", action="store_true", help="resume training from a checkpoint")
-    p.add_argument("--load_run", default=None, help="run folder name or path (default: the latest run)")
-    p.add_argument("--checkpoint", type=int, default=None, help="checkpoint iteration (default: the latest)")
-    p.add_argument("--experiment_name", default=None)
-    p.add_argument("--run_name", default=None)
-    p.add_argument("--max_iterations", type=int, default=None)
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` with every option's default: argparse's ``(default: X)``, unless the help says it in words.
+
+    An option whose default is ``None`` says in its help what that means; a switch (``store_true``) is off unless
+    given; a required option says so.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if action.required:
+            return f"{text} (required)".strip()
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS) or action.nargs == 0:
+            return text
+        return super()._get_help_string(action)
+
+
+def new_parser(description: str) -> argparse.ArgumentParser:
+    """An empty parser whose ``--help`` shows each option's default (:class:`HelpFormatter`)."""
+    return argparse.ArgumentParser(description=description, formatter_class=HelpFormatter)
+
+
+def add_env_args(
+    p: argparse.ArgumentParser, task: str = "go2_flat", num_envs: int | None = None, training: bool = False
+) -> None:
+    """What every script that makes one task's env takes: ``--task --num_envs`` and :func:`add_run_args`."""
+    p.add_argument("--task", default=task, help="registered task name")
     p.add_argument(
-        "--time_limit",
-        type=float,
-        default=None,
-        help="train: seconds of wall clock; the iteration that ends past it is saved and training stops",
+        "--num_envs",
+        type=int,
+        default=num_envs,
+        help="number of parallel envs" + ("" if num_envs is not None else " (default: the task's)"),
     )
-    p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--device", default=None, help="cuda:0 or cpu (default: cuda:0 when available)")
-    p.add_argument("--logs_root", default=None, help="where logs/ lives (default: the repository's logs/)")
+    add_run_args(p, training=training)
+
+
+def add_run_args(
+    p: argparse.ArgumentParser, training: bool = False, seed_help: str = "the task's train.seed, 1"
+) -> None:
+    """``--seed --device --set --verbose``; ``training``: ``--set`` says it is saved with the run."""
+    saved = " Saved in the run's env_cfg.json / train_cfg.json; give it again with --resume." if training else ""
+    p.add_argument("--seed", type=int, default=None, help=f"random seed (default: {seed_help})")
+    add_device_arg(p)
     p.add_argument(
         "--set",
         action="append",
@@ -62,8 +83,61 @@ def base_parser(description: str) -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="override one config setting, repeatable: env.<path> or train.<path>, e.g. "
         "env.rewards.scales.feet_air_time=1.0 or train.algorithm.entropy_coef=0.005 (a Python literal, else a "
-        "string). Saved in the run's env_cfg.json / train_cfg.json; give it again with --resume",
+        f"string; default: none).{saved}",
     )
+    add_verbose_arg(p)
+
+
+def add_device_arg(p: argparse.ArgumentParser) -> None:
+    """``--device``: a torch device, by default the first CUDA device when torch sees one (:func:`default_device`)."""
+    p.add_argument("--device", default=None, help="cuda:0 or cpu (default: cuda:0 when available, else cpu)")
+
+
+def add_logs_root_arg(p: argparse.ArgumentParser) -> None:
+    """``--logs_root``: the folder that holds ``logs/``'s runs (and ``analysis/``)."""
+    p.add_argument("--logs_root", default=None, help="where logs/ lives (default: the repository's logs/)")
+
+
+def add_verbose_arg(p: argparse.ArgumentParser) -> None:
+    """``--verbose``: also print what rsl-rl prints while building the runner (the networks, the observation sets)."""
+    p.add_argument("--verbose", action="store_true", help="also print the networks and observation sets rsl-rl builds")
+
+
+def add_checkpoint_args(p: argparse.ArgumentParser) -> None:
+    """Where a trained checkpoint is found: ``--load_run --checkpoint --experiment_name --logs_root``."""
+    p.add_argument(
+        "--load_run", default=None, help="run folder name or path (default: the latest run of the experiment)"
+    )
+    p.add_argument("--checkpoint", type=int, default=None, help="checkpoint iteration (default: the run's latest)")
+    p.add_argument(
+        "--experiment_name", default=None, help="folder of the runs under logs/ (default: the task's experiment)"
+    )
+    add_logs_root_arg(p)
+
+
+def base_parser(description: str) -> argparse.ArgumentParser:
+    """Return train.py's parser: legged_gym's arguments plus ``--time_limit``, ``--logs_root`` and ``--set``."""
+    p = new_parser(description)
+    add_env_args(p, training=True)
+    p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility (no viewer)")
+    add_checkpoint_args(p)
+    p.add_argument("--resume", action="store_true", help="resume training from --load_run / --checkpoint")
+    p.add_argument("--run_name", default=None, help="suffix of the new run folder's name (default: none)")
+    p.add_argument("--max_iterations", type=int, default=None, help="PPO iterations to train (default: the task's)")
+    p.add_argument(
+        "--time_limit",
+        type=float,
+        default=None,
+        help="seconds of wall clock; the iteration that ends past it is saved and training stops (default: none)",
+    )
+    return p
+
+
+def policy_parser(description: str, task: str, num_envs: int) -> argparse.ArgumentParser:
+    """The parser of a script that runs a trained policy (play, evaluate, trace_obstacle): no training flags."""
+    p = new_parser(description)
+    add_env_args(p, task=task, num_envs=num_envs)
+    add_checkpoint_args(p)
     return p
 
 
@@ -94,33 +168,40 @@ def default_device(requested: str | None) -> str:
 
 
 def apply_overrides(env_cfg, train_cfg, args) -> None:
-    """Apply the CLI's values to fresh config instances (never to the registered classes)."""
-    if args.num_envs is not None:
+    """Apply the CLI's values to fresh config instances (never to the registered classes).
+
+    A flag the script's parser does not have (e.g. ``--max_iterations`` outside train.py) counts as not given.
+    """
+
+    def given(name: str):
+        return getattr(args, name, None)
+
+    if given("num_envs") is not None:
         if args.num_envs < 1:
             raise ValueError(f"--num_envs must be at least 1, got {args.num_envs}")
         env_cfg.env.num_envs = args.num_envs
     r = train_cfg.runner
-    if args.seed is not None:
+    if given("seed") is not None:
         train_cfg.seed = args.seed
-    if args.max_iterations is not None:
+    if given("max_iterations") is not None:
         if args.max_iterations < 0:
             raise ValueError(f"--max_iterations must be non-negative, got {args.max_iterations}")
         r.max_iterations = args.max_iterations
-    if getattr(args, "time_limit", None) is not None:
+    if given("time_limit") is not None:
         if args.time_limit <= 0:
             raise ValueError(f"--time_limit must be positive seconds, got {args.time_limit}")
         r.time_limit_s = args.time_limit
-    if args.experiment_name:
+    if given("experiment_name"):
         r.experiment_name = args.experiment_name
-    if args.run_name:
+    if given("run_name"):
         r.run_name = args.run_name
-    if args.resume:
+    if given("resume"):
         r.resume = True
-    if args.load_run is not None:
+    if given("load_run") is not None:
         r.load_run = args.load_run
-    if args.checkpoint is not None:
+    if given("checkpoint") is not None:
         r.checkpoint = args.checkpoint
-    for text in getattr(args, "set", None) or []:
+    for text in given("set") or []:
         target, path, value = parse_setting(text)
         set_dotted(env_cfg if target == "env" else train_cfg, path, value)
 
