@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+
 from rsl_rl.utils import resolve_callable
 
 from legged_traverse.utils.train_cfg import to_rsl_rl_dict
@@ -19,7 +22,7 @@ def rerun_recorder(path: str, env, num_envs: int):
     return RerunRecorder(path, env, num_envs=num_envs)
 
 
-def make_runner(env, train_cfg, log_dir: str | None, device: str):
+def make_runner(env, train_cfg, log_dir: str | None, device: str, verbose: bool = False):
     """Build the runner ``train_cfg`` names on ``env``, with the config's wall-clock limit.
 
     Runners that record rollouts (``recorder_factory``) get :func:`rerun_recorder`.
@@ -29,8 +32,12 @@ def make_runner(env, train_cfg, log_dir: str | None, device: str):
         train_cfg: A nested train-config instance.
         log_dir: Where the runner logs and saves (``None``: nowhere, as on ranks other than 0 or when evaluating).
         device: Torch device of the runner.
+        verbose: Let through what rsl-rl prints while it builds the algorithm (the resolved observation sets and
+            every network, 60-130 lines); off, that text is dropped (the scripts' ``--verbose``).
     """
-    runner = runner_class(train_cfg)(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
+    quiet = contextlib.nullcontext() if verbose else contextlib.redirect_stdout(io.StringIO())
+    with quiet:
+        runner = runner_class(train_cfg)(env, to_rsl_rl_dict(train_cfg), log_dir=log_dir, device=device)
     if hasattr(runner, "recorder_factory"):
         runner.recorder_factory = rerun_recorder
     runner.time_limit_s = getattr(train_cfg.runner, "time_limit_s", None)

@@ -90,7 +90,7 @@ def load_env_and_runner(args, env_cfg, train_cfg):
     for line in apply_trained_control(env_cfg, path, getattr(args, "set", None)):
         print(line, file=sys.stderr)
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
-    runner = make_runner(env, train_cfg, log_dir=None, device=device)
+    runner = make_runner(env, train_cfg, log_dir=None, device=device, verbose=getattr(args, "verbose", False))
     runner.load(path, map_location=device)
     return env, runner, path, device
 
