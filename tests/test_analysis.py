@@ -4,9 +4,11 @@ writers on fabricated results, and one tiny end-to-end run of each CLI on the CP
 from __future__ import annotations
 
 import csv
+import json
 
 import pytest
 import torch
+from PIL import Image
 
 from legged_traverse.eval import table2
 from legged_traverse.eval.estimator_metrics import add_counts, confusion_counts, scores
@@ -93,7 +95,6 @@ def test_policies_resolve_by_shipped_name_and_history_length_is_read():
     "cli, argv, text",
     [
         (table2_cli, ["--policies", "no_such_policy"], "no such run folder"),
-        (tsne_cli, ["--policies", "go2_traverse_student"], "give --policy"),
         (tsne_cli, ["--max_points", "2"], "--max_points must be at least 5"),
     ],
 )
@@ -103,32 +104,70 @@ def test_bad_input_is_one_line(cli, argv, text, capsys):
     assert e.value.code == 1 and text in capsys.readouterr().err
 
 
-def test_table2_end_to_end(tmp_path):
-    table2_cli.main(TINY + ["--out_dir", str(tmp_path)])
-    with open(tmp_path / "table2.csv") as f:
+def analysis_folder(logs_root, script: str):
+    """The one folder a run of ``script`` made under ``<logs_root>/analysis/``: ``<date>_<script>``."""
+    found = list((logs_root / "analysis").glob(f"*_{script}"))
+    assert len(found) == 1, found
+    return found[0]
+
+
+def check_provenance(folder, files: list[str], script: str, err: str):
+    """Every file is printed and recorded in the folder's provenance.json with the command that made it."""
+    manifest = json.loads((folder / "provenance.json").read_text())
+    for name in files:
+        assert f"wrote {folder / name}" in err
+        record = manifest[name]
+        assert record["command"].startswith(f"python -m legged_traverse.scripts.{script} --device cpu")
+        assert (record["seed"], record["device"], record["card"]) == (1, "cpu", "cpu")
+        assert record["commit"] == "unknown" or len(record["commit"].split("+")[0]) == 7
+    assert f"wrote {folder / 'provenance.json'}" in err
+
+
+# No --out_dir: the outputs go to a new <logs_root>/analysis/<date>_<script>/, nothing into the repository.
+def test_table2_end_to_end(tmp_path, repo_untouched, capsys):
+    table2_cli.main(TINY + ["--logs_root", str(tmp_path)])
+    folder = analysis_folder(tmp_path, "table2")
+    check_provenance(folder, ["table2.md", "table2.csv", "table2.png"], "table2", capsys.readouterr().err)
+    with open(folder / "table2.csv") as f:
         read = list(csv.DictReader(f))
     assert [(r["policy"], r["obstacle"]) for r in read] == [
         (p, o) for p in ("go2_traverse_teacher", "go2_traverse_student") for o in table2.OBSTACLE_TYPES
     ]
-    text = (tmp_path / "table2.md").read_text()
-    assert "4 robots per policy on the CPU, seed 1" in text and "still owed" in text
+    text = (folder / "table2.md").read_text()
+    assert "4 robots per policy on the CPU, seed 1" in text and "this run is smaller or on the CPU" in text
     assert text.count("| go2_traverse_student | go2_traverse_student | Ours |") == 2
-    assert (tmp_path / "table2.png").stat().st_size > 0
+    assert "- Made by `python -m legged_traverse.scripts.table2 --device cpu" in text
+    png = Image.open(folder / "table2.png")
+    assert json.loads(png.text["Description"])["card"] == "cpu"
 
 
-def test_estimator_accuracy_end_to_end(tmp_path):
-    rows = estimator_cli.main(TINY + ["--out_dir", str(tmp_path)])
+def test_estimator_accuracy_end_to_end(tmp_path, repo_untouched, capsys):
+    rows = estimator_cli.main(TINY + ["--logs_root", str(tmp_path)])
+    folder = analysis_folder(tmp_path, "estimator_accuracy")
+    files = ["estimator_accuracy.md", "estimator_accuracy.csv", "estimator_accuracy.png"]
+    check_provenance(folder, files, "estimator_accuracy", capsys.readouterr().err)
     links = list(dict.fromkeys(r["link"] for r in rows))
-    with open(tmp_path / "estimator_accuracy.csv") as f:
+    with open(folder / "estimator_accuracy.csv") as f:
         read = list(csv.DictReader(f))
     assert len(read) == 5 * len(links) and {r["obstacle"] for r in read} == {*table2.OBSTACLE_TYPES, "all"}
     assert {r["history_length"] for r in read} == {"10"}
-    text = (tmp_path / "estimator_accuracy.md").read_text()
+    text = (folder / "estimator_accuracy.md").read_text()
     assert "## go2_traverse_teacher (collision-estimator history: 10 steps)" in text
-    assert all(f"| {link} |" in text for link in links) and "still owed" in text
-    assert (tmp_path / "estimator_accuracy.png").stat().st_size > 0
+    assert all(f"| {link} |" in text for link in links) and "this run is smaller or on the CPU" in text
 
 
-def test_tsne_latent_end_to_end(tmp_path):
-    out = tsne_cli.main(TINY + ["--all_states", "--max_points", "40", "--out_dir", str(tmp_path)])
-    assert out == str(tmp_path / "tsne_latent.png") and (tmp_path / "tsne_latent.png").stat().st_size > 0
+def test_tsne_latent_end_to_end(tmp_path, repo_untouched, capsys):
+    out = tsne_cli.main(TINY + ["--all_states", "--max_points", "40", "--logs_root", str(tmp_path)])
+    folder = analysis_folder(tmp_path, "tsne_latent")
+    assert out == str(folder / "tsne_latent.png") and (folder / "tsne_latent.png").stat().st_size > 0
+    check_provenance(folder, ["tsne_latent.png"], "tsne_latent", capsys.readouterr().err)
+
+
+def test_out_dir_is_where_everything_goes(tmp_path, capsys):
+    table2_cli.main(TINY + ["--policies", "go2_traverse_teacher", "--out_dir", str(tmp_path / "mine")])
+    assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == [
+        "provenance.json",
+        "table2.csv",
+        "table2.md",
+        "table2.png",
+    ]

@@ -8,40 +8,51 @@ obstacle ranges (default the test ranges) and one ``--seed`` (default 1) for eve
 from __future__ import annotations
 
 import argparse
-import os
 
 import torch
 
 import legged_traverse
 from legged_traverse.eval.obstacle_ranges import RANGES
-from legged_traverse.utils.cli import base_parser, default_device
+from legged_traverse.eval.policies import SHIPPED_TRAVERSE
+from legged_traverse.eval.report_files import Outputs
+from legged_traverse.utils.cli import add_logs_root_arg, add_run_args, default_device, new_parser
+from legged_traverse.utils.provenance import provenance, provenance_line
 
 PAPER_NUM_ENVS = 4096  # Table II: "a total of 4096 robots"
 CPU_NUM_ENVS = 64
-RESULTS_DIR = os.path.join(legged_traverse.ROOT_DIR, "docs", "results")
-FIGURES_DIR = os.path.join(legged_traverse.ROOT_DIR, "docs", "figures")
 
 
-def analysis_parser(description: str) -> argparse.ArgumentParser:
-    """Build ``base_parser`` extended with the analysis options.
+def analysis_parser(description: str, policies: tuple[str, ...] | None = SHIPPED_TRAVERSE) -> argparse.ArgumentParser:
+    """The analysis options: ``--policies`` (default ``policies``; None: no such flag), the protocol, ``--out_dir``.
 
-    The options: ``--policies``, ``--episode_s``, ``--speed``, ``--ranges`` and ``--out_dir``.
+    The protocol is ``--num_envs``, ``--episode_s``, ``--speed``, ``--ranges`` and ``--seed``; the run's
+    ``--device``, ``--set``, ``--verbose`` and ``--logs_root`` (under which the default output folder lies).
     """
-    p = base_parser(description)
+    p = new_parser(description)
+    if policies is not None:
+        p.add_argument(
+            "--policies",
+            nargs="+",
+            default=list(policies),
+            help=f"run folders or shipped policy names (default: {' '.join(policies)})",
+        )
     p.add_argument(
-        "--policies",
-        nargs="+",
+        "--num_envs",
+        type=int,
         default=None,
-        help="run folders or shipped policy names (default: go2_traverse_teacher go2_traverse_student)",
+        help=f"robots per policy (default: {PAPER_NUM_ENVS} on CUDA as in the paper, {CPU_NUM_ENVS} on the CPU)",
     )
     p.add_argument("--episode_s", type=float, default=10.0, help="seconds of the one episode per robot")
     p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
     p.add_argument("--ranges", choices=RANGES, default="test", help="obstacle ranges of Table I")
+    add_run_args(p, seed_help="1, the same for every policy")
     p.add_argument(
         "--out_dir",
         default=None,
-        help="where every output goes (default: tables in docs/results, figures in docs/figures)",
+        help="where every output goes (default: a new <logs_root>/analysis/<date>_<script>/; "
+        "docs/results refreshes the project's own files)",
     )
+    add_logs_root_arg(p)
     p.set_defaults(seed=1)
     return p
 
@@ -54,17 +65,19 @@ def finish_args(args: argparse.Namespace) -> argparse.Namespace:
     return args
 
 
-def output_path(args: argparse.Namespace, filename: str) -> str:
-    """Where ``filename`` goes: ``--out_dir``, else docs/figures for a .png and docs/results for the rest."""
-    folder = args.out_dir or (FIGURES_DIR if filename.endswith(".png") else RESULTS_DIR)
-    os.makedirs(folder, exist_ok=True)
-    return os.path.join(folder, filename)
+def outputs(args: argparse.Namespace, script: str, argv: list[str] | None) -> Outputs:
+    """The output folder of ``script`` (``--out_dir``, else a new one under logs/analysis/) with the run's provenance.
+
+    ``argv`` is what ``main`` was given (None: the process's arguments): the recorded command.
+    """
+    record = provenance(f"legged_traverse.scripts.{script}", argv, args.seed, args.device)
+    return Outputs.for_run(args.out_dir, args.logs_root or legged_traverse.LOGS_DIR, script, record)
 
 
-def protocol_lines(args: argparse.Namespace, policies: str = "per policy") -> list[str]:
-    """Markdown lines stating the run's protocol, and that the paper's 4096-robot GPU run is owed if this is not it.
+def protocol_lines(args: argparse.Namespace, policies: str = "per policy", record: dict | None = None) -> list[str]:
+    """Markdown lines stating the run's protocol, and whether it is the paper's (4096 robots on the GPU).
 
-    ``policies`` says whose robots they are (e.g. "of the student").
+    ``policies`` says whose robots they are (e.g. "of the student"); ``record``, the run's provenance, adds its line.
     """
     device = "CPU" if args.device == "cpu" else f"GPU ({args.device}: {torch.cuda.get_device_name(args.device)})"
     lines = [
@@ -74,7 +87,9 @@ def protocol_lines(args: argparse.Namespace, policies: str = "per policy") -> li
     ]
     if args.num_envs < PAPER_NUM_ENVS or args.device == "cpu":
         lines.append(
-            f"- The paper's protocol is {PAPER_NUM_ENVS} robots on the GPU: that run is still owed "
-            "(`--num_envs` defaults to 4096 on CUDA)."
+            f"- The paper's protocol is {PAPER_NUM_ENVS} robots on the GPU (`--num_envs` defaults to it on CUDA): "
+            "this run is smaller or on the CPU."
         )
+    if record is not None:
+        lines.append(provenance_line(record))
     return lines

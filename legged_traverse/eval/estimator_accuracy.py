@@ -115,7 +115,7 @@ def _cell(r: dict) -> str:
     return f"{r['precision']:.2f} / {r['recall']:.2f} / {r['f1']:.2f} ({r['positives']})"
 
 
-def plot(rows: list[dict], path: str, title: str = "") -> None:
+def plot(rows: list[dict], path: str, title: str = "", record: dict | None = None) -> None:
     """F1 per link: one panel per obstacle type (and ``all``), one bar per policy labelled by its history length."""
     import matplotlib
 
@@ -139,4 +139,4 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
         ax.set_ylabel(f"F1, {obstacle}")
         ax.set_xticks(range(len(links)), links if ax is axes[-1] else [""] * len(links), rotation=60, fontsize=7)
     axes[0].legend(fontsize=7, loc="upper center")
-    report_files.save_figure(fig, path, title)
+    report_files.save_figure(fig, path, title, record)

@@ -36,8 +36,8 @@ def evaluate_success(args) -> dict:
     """Load ``args``' policy and roll out one episode per env at ``args.ranges``.
 
     Returns:
-        ``evaluate``'s result: ``checkpoint``, ``ranges``, ``speed``, ``num_envs`` and ``per_type`` (success rate,
-        displacement, falls).
+        ``evaluate``'s result: ``checkpoint``, ``ranges``, ``speed``, ``num_envs``, ``seed`` and ``per_type``
+        (success rate, displacement, falls).
     """
     return evaluate_success_on_env(args)[0]
 
@@ -52,6 +52,7 @@ def evaluate_success_on_env(args):
         "ranges": args.ranges,
         "speed": args.speed,
         "num_envs": env.num_envs,
+        "seed": train_cfg.seed,
         "per_type": success_rates(env, policy, steps),
     }
     return result, env, course

@@ -102,7 +102,7 @@ def _cell(row: dict | None, metric: str) -> str:
     return f"{row[metric]:.{digits}f} ({paper:.{digits}f})" if paper is not None else f"{row[metric]:.{digits}f} (-)"
 
 
-def plot(rows: list[dict], path: str, title: str = "") -> None:
+def plot(rows: list[dict], path: str, title: str = "", record: dict | None = None) -> None:
     """Save a grouped bar chart of ``rows`` to ``path``.
 
     Per metric one panel, per obstacle type a group, one bar per policy, the paper's number of the policy's row as a
@@ -131,4 +131,4 @@ def plot(rows: list[dict], path: str, title: str = "") -> None:
         ax.set_ylim(0.0, 1.05)
         ax.set_title(METRIC_TITLES[metric] + " (black: the paper's Table II)")
     axes[0][0].legend(loc="lower left", fontsize=8)
-    report_files.save_figure(fig, path, title)
+    report_files.save_figure(fig, path, title, record)

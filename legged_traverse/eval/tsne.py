@@ -67,7 +67,14 @@ def embed(points: np.ndarray, seed: int) -> np.ndarray:
     return TSNE(n_components=2, perplexity=perplexity, init="pca", random_state=seed).fit_transform(points)
 
 
-def plot(panels: list[tuple[str, np.ndarray]], obstacle: np.ndarray, names: list[str], path: str, title: str = ""):
+def plot(
+    panels: list[tuple[str, np.ndarray]],
+    obstacle: np.ndarray,
+    names: list[str],
+    path: str,
+    title: str = "",
+    record: dict | None = None,
+):
     """One scatter panel per (title, 2-D embedding), points coloured by obstacle type ``names[obstacle]``."""
     import matplotlib
 
@@ -84,4 +91,4 @@ def plot(panels: list[tuple[str, np.ndarray]], obstacle: np.ndarray, names: list
         ax.set_xticks([])
         ax.set_yticks([])
     axes[0][0].legend(markerscale=3)
-    report_files.save_figure(fig, path, title)
+    report_files.save_figure(fig, path, title, record)

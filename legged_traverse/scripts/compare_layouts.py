@@ -6,12 +6,12 @@
   ``go2_traverse`` uses.
 - ``grid``: every world holds the whole course (4 types x ``--levels`` levels of static boxes on the world body,
   legged_gym-style) and each world's robot stands in its own cell of that grid.
-Both use the same Go2 scene and obstacle geometry; robots stand under PD. Prints JSON.
+Both use the same Go2 scene and obstacle geometry; robots stand under PD. Prints JSON, and writes it as
+``layouts.json`` (with its provenance) to a new ``logs/analysis/<date>_compare_layouts/`` or ``--out_dir``.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 import types
@@ -19,13 +19,16 @@ import types
 import mujoco
 import torch
 
+import legged_traverse
 import legged_traverse.tasks  # noqa: F401
+from legged_traverse.eval.report_files import Outputs
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, level_values
-from legged_traverse.utils.cli import default_device, one_line_errors
+from legged_traverse.utils.cli import add_device_arg, add_logs_root_arg, default_device, new_parser, one_line_errors
+from legged_traverse.utils.provenance import provenance
 
 CELL = 4.0  # [m] grid pitch of the shared course
 
@@ -128,16 +131,36 @@ def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
     return out
 
 
+def build_parser():
+    """compare_layouts' arguments: the envs, the grid's levels, the timed steps, the device and the output folder."""
+    p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("--num_envs", type=int, default=4096, help="worlds (standing robots)")
+    p.add_argument("--levels", type=int, default=10, help="difficulty levels per obstacle type in the grid layout")
+    p.add_argument("--steps", type=int, default=100, help="physics steps timed per layout")
+    add_device_arg(p)
+    p.add_argument(
+        "--out_dir",
+        default=None,
+        help="where layouts.json goes (default: a new <logs_root>/analysis/<date>_compare_layouts/)",
+    )
+    add_logs_root_arg(p)
+    return p
+
+
 @one_line_errors
-def main(argv: list[str] | None = None) -> None:
-    """Parse ``argv`` (default: ``sys.argv``), compare the two layouts and print the result as JSON."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--num_envs", type=int, default=4096)
-    p.add_argument("--levels", type=int, default=10)
-    p.add_argument("--steps", type=int, default=100)
-    p.add_argument("--device", default=None)
-    a = p.parse_args(argv)
-    print(json.dumps(compare(a.num_envs, a.levels, a.steps, default_device(a.device))))
+def main(argv: list[str] | None = None) -> dict:
+    """Parse ``argv`` (default: ``sys.argv``), compare the two layouts, print the result as JSON and write it."""
+    a = build_parser().parse_args(argv)
+    device = default_device(a.device)
+    result = compare(a.num_envs, a.levels, a.steps, device)
+    record = provenance("legged_traverse.scripts.compare_layouts", argv, None, device)
+    out = Outputs.for_run(a.out_dir, a.logs_root or legged_traverse.LOGS_DIR, "compare_layouts", record)
+    with open(out.path("layouts.json"), "w") as f:
+        json.dump({**result, "provenance": record}, f)
+        f.write("\n")
+    print(json.dumps(result))
+    out.finish()
+    return result
 
 
 if __name__ == "__main__":

@@ -3,8 +3,9 @@
 Per policy (default: the shipped teacher; e.g. teachers trained on collision-estimator histories of 1, 5, 10 and 20
 steps, each labelled by the history its run's config records), obstacle type and link, the precision, recall and F1
 of ĉ_t (thresholded at 0.5) against the labels c_t over one evaluation episode per robot (as ``table2``: the same
-course and seed for every policy, test ranges). Writes ``estimator_accuracy.md`` and ``.csv`` to docs/results and
-``estimator_accuracy.png`` to docs/figures, or all to ``--out_dir``.
+course and seed for every policy, test ranges). Writes ``estimator_accuracy.md``, ``.csv`` and ``.png`` to a new
+``logs/analysis/<date>_estimator_accuracy/`` (or ``--out_dir``; ``docs/results`` refreshes the committed files), with
+their provenance, and prints every path written on stderr.
 """
 
 from __future__ import annotations
@@ -13,21 +14,27 @@ import os
 
 import legged_traverse
 from legged_traverse.eval import estimator_accuracy as accuracy
-from legged_traverse.eval.analysis_args import analysis_parser, finish_args, output_path, protocol_lines
+from legged_traverse.eval.analysis_args import analysis_parser, finish_args, outputs, protocol_lines
 from legged_traverse.eval.latent import history_length, load_models
 from legged_traverse.eval.obstacle_ranges import ranges_cfgs
 from legged_traverse.eval.policies import policy_args, resolve_policies
 from legged_traverse.utils.cli import one_line_errors
 
-DEFAULT_POLICIES = ["go2_traverse_teacher"]
+DEFAULT_POLICIES = ("go2_traverse_teacher",)
+
+
+def build_parser():
+    """estimator_accuracy's arguments: the policies (default: the shipped teacher), the protocol, the output folder."""
+    return analysis_parser(
+        "Per-link precision, recall and F1 of the collision estimate, per obstacle type.", policies=DEFAULT_POLICIES
+    )
 
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> list[dict]:
     """Score each policy's collision estimator and write the markdown, CSV and figure; returns the CSV rows."""
-    p = analysis_parser("Per-link precision, recall and F1 of the collision estimate, per obstacle type.")
-    p.set_defaults(policies=DEFAULT_POLICIES)
-    args = finish_args(p.parse_args(argv))
+    args = finish_args(build_parser().parse_args(argv))
+    out = outputs(args, "estimator_accuracy", argv)
     rows, checkpoints = [], []
     for spec in resolve_policies(args.policies):
         one = policy_args(args, spec)
@@ -35,10 +42,11 @@ def main(argv: list[str] | None = None) -> list[dict]:
         booked = accuracy.estimator_counts(env, actor, steps)
         rows += accuracy.accuracy_rows(spec.name, history_length(spec.train_cfg), booked, list(env.link_names))
         checkpoints.append(f"- {spec.name}: `{os.path.relpath(path, legged_traverse.ROOT_DIR)}`")
-    with open(output_path(args, "estimator_accuracy.md"), "w") as f:
-        f.write(accuracy.markdown(rows, protocol_lines(args) + checkpoints))
-    accuracy.write_csv(rows, output_path(args, "estimator_accuracy.csv"))
-    accuracy.plot(rows, output_path(args, "estimator_accuracy.png"), title=protocol_lines(args)[0][2:])
+    with open(out.path("estimator_accuracy.md"), "w") as f:
+        f.write(accuracy.markdown(rows, protocol_lines(args, record=out.record) + checkpoints))
+    accuracy.write_csv(rows, out.path("estimator_accuracy.csv"))
+    accuracy.plot(rows, out.path("estimator_accuracy.png"), title=protocol_lines(args)[0][2:], record=out.record)
+    out.finish()
     return rows
 
 

@@ -12,23 +12,38 @@ the step height, with the rate and env count at it). Prints JSON (one line on st
 ``--speed_sweep``: on open ground instead (the obstacle out of reach, no lane rule), every command of ``--speeds``
 (default 0.2,0.4,0.6,0.8,1.0 m/s; the envs split over them, each held at its command, heading 0) against the mean
 forward speed achieved after ``--settle_s`` by the envs that did not fall, its std, the error and the fall rate, and
-the largest absolute error (``legged_traverse.eval.speed``).
+the largest absolute error (``legged_traverse.eval.speed``); ``docs/guides/speed_sweep.md`` describes every field.
+
+Both outputs name the policy (its run folder's name), the task, the seed, the device, the card, the commit and the
+command that made them, so a line can be appended to ``docs/results/`` as it is.
 """
 
 from __future__ import annotations
 
 import json
+import os
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.loading import load_env_and_policy
 from legged_traverse.eval.obstacle_ranges import evaluate_success
 from legged_traverse.eval.speed import DEFAULT_SPEEDS, parse_speeds, speed_sweep, sweep_cfgs
-from legged_traverse.utils.cli import base_parser, one_line_errors
+from legged_traverse.utils.cli import default_device, one_line_errors, policy_parser
+from legged_traverse.utils.provenance import provenance
+
+MODULE = "legged_traverse.scripts.evaluate"
+
+
+def made_by(args, checkpoint: str, seed: int) -> dict:
+    """Who and what made a result: ``policy`` (the checkpoint's run folder), ``task`` and the provenance fields."""
+    record = provenance(MODULE, getattr(args, "argv", None), seed, default_device(args.device))
+    record.pop("date")
+    return {"policy": os.path.basename(os.path.dirname(os.path.abspath(checkpoint))), "task": args.task, **record}
 
 
 def evaluate(args) -> dict:
     """Success rate per obstacle type at ``args.ranges``; prints one JSON line and returns the result."""
     result = evaluate_success(args)
+    result = {**made_by(args, result["checkpoint"], result["seed"]), **result}
     print(json.dumps(result))
     return result
 
@@ -39,15 +54,35 @@ def sweep(args) -> dict:
     env_cfg, train_cfg = sweep_cfgs(args, speeds)
     env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
     result = {
+        **made_by(args, path, train_cfg.seed),
         "checkpoint": path,
         "num_envs": env.num_envs,
-        "seed": train_cfg.seed,
         "episode_s": args.episode_s,
         "settle_s": args.settle_s,
         **speed_sweep(env, policy, steps, speeds, settle_steps=round(args.settle_s / env.policy_dt)),
     }
     print(json.dumps(result))
     return result
+
+
+def build_parser():
+    """The arguments of evaluate: the policy to load, the envs, the protocol and the sweep; no training flags."""
+    p = policy_parser(
+        "Success rate per obstacle type, or with --speed_sweep commanded vs achieved speed.",
+        task="go2_traverse",
+        num_envs=256,
+    )
+    p.add_argument("--ranges", choices=("train", "test"), default="train", help="obstacle ranges of Table I")
+    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
+    p.add_argument("--episode_s", type=float, default=10.0, help="seconds of the one episode per env")
+    p.add_argument("--speed_sweep", action="store_true", help="commanded vs achieved forward speed on open ground")
+    p.add_argument(
+        "--speeds",
+        default=None,
+        help="with --speed_sweep: commands [m/s], e.g. 0.2,0.5 (default: " + ",".join(map(str, DEFAULT_SPEEDS)) + ")",
+    )
+    p.add_argument("--settle_s", type=float, default=2.0, help="with --speed_sweep: seconds before measuring")
+    return p
 
 
 @one_line_errors
@@ -57,15 +92,8 @@ def main(argv: list[str] | None = None) -> dict:
     Raises:
         ValueError: ``--speeds`` without ``--speed_sweep``.
     """
-    p = base_parser("Success rate per obstacle type, or with --speed_sweep commanded vs achieved speed.")
-    p.add_argument("--ranges", choices=("train", "test"), default="train")
-    p.add_argument("--speed", type=float, default=0.8, help="commanded forward speed [m/s]")
-    p.add_argument("--episode_s", type=float, default=10.0)
-    p.add_argument("--speed_sweep", action="store_true", help="commanded vs achieved forward speed on open ground")
-    p.add_argument("--speeds", default=None, help="with --speed_sweep: commands [m/s], e.g. 0.2,0.5")
-    p.add_argument("--settle_s", type=float, default=2.0, help="with --speed_sweep: seconds before measuring")
-    p.set_defaults(task="go2_traverse", num_envs=256)
-    args = p.parse_args(argv)
+    args = build_parser().parse_args(argv)
+    args.argv = argv  # the command the result records (None: this process's arguments)
     if not args.speed_sweep and args.speeds is not None:
         raise ValueError("--speeds needs --speed_sweep")
     return sweep(args) if args.speed_sweep else evaluate(args)
