@@ -1,4 +1,4 @@
-"""Command-line arguments shared by train.py and play.py (legged_gym's names), and the one-line error guard."""
+"""The scripts' command-line arguments (legged_gym's names, each with its default) and the one-line error guard."""
 
 from __future__ import annotations
 
