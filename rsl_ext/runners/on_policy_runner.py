@@ -14,6 +14,7 @@ from rsl_rl.runners import OnPolicyRunner
 from rsl_ext.io import atomic_torch_save, remove_stale_temps
 from rsl_ext.runners import env_state_files
 from rsl_ext.runners.env_state_files import StatefulEnv
+from rsl_ext.runners.logger import LeggedLogger
 
 # A checkpoint's "iter" is the number of updates done (model_<N>.pt holds N), and says so under this key. Without it
 # (checkpoints before 2026-12-18) "iter" was the index of its last update, one less, which a resume then repeated.
@@ -122,10 +123,6 @@ class CheckpointedEnv(Protocol):
         ...
 
 
-class _TimeLimitReached(Exception):
-    pass
-
-
 class LeggedRunnerMixin:
     """What every legged_traverse runner adds to rsl-rl's: full atomic checkpoints, CPU-capable torchrun, a time limit.
 
@@ -135,6 +132,10 @@ class LeggedRunnerMixin:
     iterations count updates: ``model_<N>.pt`` holds N of them, saved every ``save_interval`` and after the last, and
     a resumed run goes on at update N + 1, so no iteration number repeats. The torchrun set-up also works on CPU ranks
     (gloo); the wall-clock limit is optional.
+
+    It hooks rsl-rl through overrides only: :meth:`learn` runs rsl-rl's ``learn`` one iteration at a time and does its
+    own work between them (:meth:`after_update`), the logger is a :class:`~rsl_ext.runners.logger.LeggedLogger`,
+    whose writer and console lines span the whole run, and :meth:`save` skips rsl-rl's own saves inside a run.
 
     ``time_limit_s`` (set by :func:`~legged_traverse.runner_factory.make_runner` from ``--time_limit``): once an
     iteration ends past the limit, the run saves that iteration's checkpoint and returns, as if it had reached
@@ -146,12 +147,16 @@ class LeggedRunnerMixin:
     _env_state_resumed = False  # resume() restored the env's episodes: learn() must not re-draw their lengths
     _in_learn = False
 
+    def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu") -> None:
+        super().__init__(env, train_cfg, log_dir=log_dir, device=device)
+        self.logger = LeggedLogger.for_runner(self, log_dir)
+
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
         """Run rsl-rl's training loop for ``num_learning_iterations`` more updates, saving as the class doc says.
 
-        After each iteration's log the env's health is read (:class:`HealthCheckedEnv`, once per iteration instead of
-        inside the steps), the checkpoint saved when due, and past ``time_limit_s`` the loop ends. Episode lengths are
-        drawn at random (``init_at_random_ep_len``) only for episodes that a resume did not restore.
+        rsl-rl's ``learn`` runs one iteration per call; after each, :meth:`after_update` reads the env's health and
+        saves the checkpoint when due, and past ``time_limit_s`` the run ends there. Episode lengths are drawn at
+        random (``init_at_random_ep_len``) only for episodes that a resume did not restore.
         """
         if self._env_state_resumed:
             init_at_random_ep_len = False
@@ -163,38 +168,45 @@ class LeggedRunnerMixin:
         if hasattr(self.env, "set_log_interval"):  # the env books its log once per iteration, at its last step
             self.env.set_log_interval(int(self.cfg["num_steps_per_env"]))
         deadline = time.monotonic() + float(self.time_limit_s) if self.time_limit_s else None
-        total = self.current_learning_iteration + int(num_learning_iterations)
-        interval = int(self.cfg["save_interval"])
-        plain_log, saved = self.logger.log, set()
-
-        def save_done(done: int) -> None:
-            if self.logger.writer is not None and done not in saved:
-                self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
-                saved.add(done)
-
-        def log_then_check(*args, **kwargs):
-            plain_log(*args, **kwargs)
-            if isinstance(self.env, HealthCheckedEnv):
-                self.env.check_health()
-            self.current_learning_iteration = done = int(kwargs.get("it", args[0] if args else 0)) + 1
-            if done % interval == 0 or done == total:
-                save_done(done)
-            if deadline is not None and done < total and self._past(deadline):
-                raise _TimeLimitReached
-
-        self.logger.log = log_then_check
-        self._in_learn = True  # rsl-rl's own saves, named after an iteration's index, give way to those above
+        start = self.current_learning_iteration
+        self._run_end = total = start + int(num_learning_iterations)
+        self._saved_in_run: set[int] = set()
+        self.logger.begin_run(start, total)
+        self._in_learn = True  # rsl-rl's own saves, named after an iteration's index, give way to after_update's
         try:
-            super().learn(num_learning_iterations, init_at_random_ep_len)
-        except _TimeLimitReached:
-            done = self.current_learning_iteration
-            if self.logger.writer is not None:
-                save_done(done)
-                self.logger.stop_logging_writer()
-            print(f"time limit of {float(self.time_limit_s):g} s reached: stopped after update {done}")
+            for it in range(start, total):
+                super().learn(1, init_at_random_ep_len and it == start)
+                self.current_learning_iteration = it + 1  # rsl-rl's is the index of the update; ours counts them
+                self.after_update(it)
+                if deadline is not None and it + 1 < total and self._past(deadline):
+                    print(f"time limit of {float(self.time_limit_s):g} s reached: stopped after update {it + 1}")
+                    break
+            if self.current_learning_iteration > start:  # the last update, whether the run ended or stopped
+                self._save_once(self.current_learning_iteration)
+        except BaseException:
+            self.logger.abort_logging_writer()
+            raise
         finally:
-            self.logger.log = plain_log
             self._in_learn = False
+            self.logger.end_run()
+
+    def after_update(self, it: int) -> None:
+        """What follows update ``it`` (its index) and its log: the env's health, and the checkpoint when due.
+
+        The health check (:class:`HealthCheckedEnv`) runs once per iteration instead of inside the steps. Subclasses
+        add their own after calling this one.
+        """
+        if isinstance(self.env, HealthCheckedEnv):
+            self.env.check_health()
+        done = it + 1
+        if done % int(self.cfg["save_interval"]) == 0 or done == self._run_end:
+            self._save_once(done)
+
+    def _save_once(self, done: int) -> None:
+        """Write ``model_<done>.pt`` (on the rank that logs), unless this run has written it already."""
+        if self.logger.writer is not None and done not in self._saved_in_run:
+            self._save(os.path.join(self.logger.log_dir, f"model_{done}.pt"))
+            self._saved_in_run.add(done)
 
     def _past(self, deadline: float) -> bool:
         late = torch.tensor(float(time.monotonic() > deadline), device=self.device)

@@ -1,7 +1,8 @@
 """OnPolicyRunner for the teacher: logs the estimators' quality and can record training rollouts.
 
 Given a recorder factory, it records a few envs of one training rollout every ``record_interval`` iterations to
-``<run>/recordings/it_<it>.rrd``.
+``<run>/recordings/it_<it>.rrd``: for that one iteration it trains on a
+:class:`~rsl_ext.runners.recording_env.RecordingEnv` around the env.
 """
 
 from __future__ import annotations
@@ -11,36 +12,7 @@ from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 from rsl_ext.runners.on_policy_runner import LeggedOnPolicyRunner
-
-
-class _RecordingEnv:
-    """Transparent env proxy that logs the steps of a rollout to a rerun recorder while one is armed."""
-
-    def __init__(self, env) -> None:
-        object.__setattr__(self, "_env", env)
-        object.__setattr__(self, "recorder", None)
-        object.__setattr__(self, "steps_left", 0)
-        object.__setattr__(self, "t", 0)
-
-    def __getattr__(self, name):
-        return getattr(self._env, name)
-
-    def __setattr__(self, name, value):
-        if name in ("recorder", "steps_left", "t"):
-            object.__setattr__(self, name, value)
-        else:
-            setattr(self._env, name, value)
-
-    def step(self, actions):
-        out = self._env.step(actions)
-        if self.recorder is not None:
-            self.recorder.log_step(self._env, self.t)
-            self.t += 1
-            self.steps_left -= 1
-            if self.steps_left <= 0:
-                self.recorder.close()
-                self.recorder = None
-        return out
+from rsl_ext.runners.recording_env import RecordingEnv
 
 
 @runtime_checkable
@@ -65,15 +37,14 @@ class TeacherRunner(LeggedOnPolicyRunner):
         self.record_interval = int(train_cfg.pop("record_interval", 0))
         self.record_envs = int(train_cfg.pop("record_envs", 4))
         self.link_names = list(env.link_names) if isinstance(env, LinkNamedEnv) else []
-        super().__init__(_RecordingEnv(env), train_cfg, log_dir=log_dir, device=device)
-        self._plain_log = self.logger.log
-        self.logger.log = self._log
+        super().__init__(env, train_cfg, log_dir=log_dir, device=device)
 
-    def _log(self, *args, **kwargs) -> None:
-        self._plain_log(*args, **kwargs)
-        it = int(kwargs.get("it", args[0] if args else 0))
+    def after_update(self, it: int) -> None:
+        """Beyond the checks and saves: the estimators' scalars, and the next iteration's recording when due."""
+        self._stop_recording()  # the recorded rollout is over: the checks and saves see the env itself
+        super().after_update(it)
         self._log_estimators(it)
-        self._arm_recording(it)
+        self._start_recording(it)
 
     def _log_estimators(self, it: int) -> None:
         writer = self.logger.writer
@@ -96,20 +67,34 @@ class TeacherRunner(LeggedOnPolicyRunner):
             writer.add_scalar(f"Estimator/velocity_rmse_{axis}", value, it)
         writer.add_scalar("Estimator/roa_gap", float(metrics["roa_gap"]), it)
 
-    def _arm_recording(self, it: int) -> None:
-        if not self.record_interval or self.logger.log_dir is None or it % self.record_interval:
+    def _start_recording(self, it: int) -> None:
+        """Every ``record_interval`` iterations: record the next iteration's rollout (the env wrapped until then)."""
+        last = it + 1 >= self._run_end  # no iteration of this run follows to record
+        if not self.record_interval or self.logger.log_dir is None or it % self.record_interval or last:
             return
         if self.recorder_factory is None:
             self.record_interval = 0
             return
         try:
             path = os.path.join(self.logger.log_dir, "recordings", f"it_{it}.rrd")
-            self.env.recorder = self.recorder_factory(path, self.env._env, self.record_envs)
+            recorder = self.recorder_factory(path, self.env, self.record_envs)
         except ImportError:
             self.record_interval = 0  # the recorder's backend is not installed (e.g. on the GPU machine)
             return
-        self.env.t = 0
-        self.env.steps_left = int(self.cfg["num_steps_per_env"])
+        self.env = RecordingEnv(self.env, recorder, int(self.cfg["num_steps_per_env"]))
+
+    def _stop_recording(self) -> None:
+        """Train on the env itself again, and close the recorder if the rollout ended early (an error)."""
+        if isinstance(self.env, RecordingEnv):
+            self.env.close()
+            self.env = self.env.env
+
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        """:meth:`LeggedRunnerMixin.learn`; a recording still armed when it returns or fails is closed."""
+        try:
+            super().learn(num_learning_iterations, init_at_random_ep_len)
+        finally:
+            self._stop_recording()
 
 
 __all__ = ["TeacherRunner"]
