@@ -66,8 +66,15 @@ def test_domain_randomisation_reaches_each_world_and_the_privileged_group():
     assert len(set(env.dr_friction.tolist())) == 4  # each world has its own draw
     b = env.base_body
     torch.testing.assert_close(env.sim.model_view("body_mass")[:, b], float(m.body_mass[b]) + env.dr_added_mass)
-    kp = env.cfg.control.stiffness
+    kp, kd = env.cfg.control.stiffness, env.cfg.control.damping
     torch.testing.assert_close(env.sim.model_view("actuator_gainprm")[:, :, 0], kp * env.dr_motor_strength)
+    # the one PD-law layout: each world's law is the model's (apply_pd_law) with its motors' strength
+    bias = env.sim.model_view("actuator_biasprm")
+    torch.testing.assert_close(bias[:, :, 1], -kp * env.dr_motor_strength)
+    torch.testing.assert_close(bias[:, :, 2], -kd * env.dr_motor_strength)
+    torch.testing.assert_close(bias[:, :, 0], torch.zeros_like(env.dr_motor_strength))
+    nominal = torch.tensor(m.actuator_biasprm[:, :3], dtype=torch.float)
+    torch.testing.assert_close(bias[:, :, :3] / env.dr_motor_strength.unsqueeze(2), nominal.expand_as(bias[:, :, :3]))
     priv = env.get_observations()["privileged"]
     torch.testing.assert_close(priv[:, 0], env.dr_friction)
     torch.testing.assert_close(priv[:, 1], env.dr_added_mass)

@@ -1,4 +1,5 @@
-"""A policy is played with the joint law it was trained with (its run's env_cfg.json), unless the command line says."""
+"""A policy is played with the physics it was trained with (its run's env_cfg.json: every control and sim setting),
+unless the command line says."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import os
 
 import legged_traverse.tasks  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
-from legged_traverse.utils.trained_physics import apply_trained_control
+from legged_traverse.utils.trained_physics import RUNTIME_KEYS, apply_trained_physics
 
 SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "resources", "policies")
 
@@ -17,7 +18,7 @@ def test_shipped_policies_keep_the_clamped_law():
         cfg, _ = task_registry.make_cfgs(task)
         assert cfg.control.clamp_targets_to_joint_range is False  # the task's default: legged_gym's law
         ckpt = next(f for f in os.listdir(os.path.join(SHIPPED, name)) if f.endswith(".pt"))
-        lines = apply_trained_control(cfg, os.path.join(SHIPPED, name, ckpt))
+        lines = apply_trained_physics(cfg, os.path.join(SHIPPED, name, ckpt))
         assert cfg.control.clamp_targets_to_joint_range is True
         assert len(lines) == 1 and "trained with" in lines[0]
 
@@ -26,11 +27,11 @@ def test_runs_before_the_option_get_the_clamp_and_the_cli_wins(tmp_path):
     with open(tmp_path / "env_cfg.json", "w") as f:
         json.dump({"control": {"stiffness": 20.0}}, f)
     cfg, _ = task_registry.make_cfgs("go2_flat")
-    apply_trained_control(cfg, str(tmp_path / "model_1.pt"))
+    apply_trained_physics(cfg, str(tmp_path / "model_1.pt"))
     assert cfg.control.clamp_targets_to_joint_range is True
     cfg, _ = task_registry.make_cfgs("go2_flat")
     assert (
-        apply_trained_control(cfg, str(tmp_path / "model_1.pt"), ["env.control.clamp_targets_to_joint_range=False"])
+        apply_trained_physics(cfg, str(tmp_path / "model_1.pt"), ["env.control.clamp_targets_to_joint_range=False"])
         == []
     )
     assert cfg.control.clamp_targets_to_joint_range is False
@@ -40,6 +41,48 @@ def test_a_run_of_the_new_law_and_a_folder_without_configs_change_nothing(tmp_pa
     with open(tmp_path / "env_cfg.json", "w") as f:
         json.dump({"control": {"clamp_targets_to_joint_range": False}}, f)
     cfg, _ = task_registry.make_cfgs("go2_flat")
-    assert apply_trained_control(cfg, str(tmp_path / "model_1.pt")) == []
-    assert apply_trained_control(cfg, str(tmp_path / "nowhere" / "model_1.pt")) == []
+    assert apply_trained_physics(cfg, str(tmp_path / "model_1.pt")) == []
+    assert apply_trained_physics(cfg, str(tmp_path / "nowhere" / "model_1.pt")) == []
     assert cfg.control.clamp_targets_to_joint_range is False
+
+
+def test_every_control_and_sim_setting_of_the_run_is_restored_but_the_runtime_ones(tmp_path):
+    recorded = {
+        "control": {"stiffness": 25, "damping": 0.6, "decimation": 2, "clamp_targets_to_joint_range": False},
+        "sim": {"dt": 0.0025, "solver_iterations": 6, "nconmax": 7, "use_cuda_graph": False},
+        "rewards": {"only_positive_rewards": False},  # not physics: left to the task
+    }
+    with open(tmp_path / "env_cfg.json", "w") as f:
+        json.dump(recorded, f)
+    cfg, _ = task_registry.make_cfgs("go2_flat")
+    nconmax, positive = cfg.sim.nconmax, cfg.rewards.only_positive_rewards
+    lines = apply_trained_physics(cfg, str(tmp_path / "model_1.pt"), ["env.control.damping=0.7"])
+    assert (cfg.control.stiffness, cfg.control.decimation, cfg.sim.dt, cfg.sim.solver_iterations) == (
+        25.0,
+        2,
+        0.0025,
+        6,
+    )
+    assert isinstance(cfg.control.stiffness, float)  # JSON's 25 read as the setting's type
+    assert cfg.control.damping == 0.5  # --set names it: the command line wins (apply_overrides sets it)
+    assert cfg.sim.nconmax == nconmax and cfg.sim.use_cuda_graph is True  # capacity and execution stay this machine's
+    assert cfg.rewards.only_positive_rewards == positive
+    assert sorted(line.split(" = ")[0] for line in lines) == [
+        "control.decimation",
+        "control.stiffness",
+        "sim.dt",
+        "sim.solver_iterations",
+    ]
+
+
+def test_shipped_policies_load_with_their_recorded_physics():
+    for name in os.listdir(SHIPPED):
+        with open(os.path.join(SHIPPED, name, "env_cfg.json")) as f:
+            recorded = json.load(f)
+        cfg, _ = task_registry.make_cfgs(recorded["task"])
+        ckpt = next(f for f in os.listdir(os.path.join(SHIPPED, name)) if f.endswith(".pt"))
+        apply_trained_physics(cfg, os.path.join(SHIPPED, name, ckpt))
+        for group in ("control", "sim"):
+            for key, value in recorded[group].items():
+                if f"{group}.{key}" not in RUNTIME_KEYS:
+                    assert getattr(getattr(cfg, group), key) == value, (name, group, key)

@@ -25,6 +25,7 @@ import torch
 
 from legged_traverse.envs.commands import uniform
 from legged_traverse.envs.terms import TermRegistry, bind_params
+from legged_traverse.sim.actuators import pd_gain_columns
 from legged_traverse.utils.host_syncs import put_rows
 
 MODES = ("reset", "interval")
@@ -159,11 +160,9 @@ def com_displacement(s, envs: torch.Tensor, range: list[float]) -> None:
 def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale each motor's PD gains (the whole PD torque, kp and kd) by a draw per env and motor from ``range``."""
     put_rows(envs, uniform(*range, s.num_envs, s.num_actions, device=s.device), s.dr_motor_strength)
-    kp, kd, strength = s.cfg.control.stiffness, s.cfg.control.damping, s.dr_motor_strength
-    gain, bias = s.sim.model_view("actuator_gainprm")[:, :, 0], s.sim.model_view("actuator_biasprm")
-    put_rows(envs, kp * strength, gain)
-    put_rows(envs, -kp * strength, bias[:, :, 1])
-    put_rows(envs, -kd * strength, bias[:, :, 2])
+    kp, kd = s.cfg.control.stiffness, s.cfg.control.damping
+    for field, column, value in pd_gain_columns(kp, kd, s.dr_motor_strength):  # the law's layout: actuators.py
+        put_rows(envs, value, s.sim.model_view(field)[:, :, column])
 
 
 # ------------------------------------------------------------------------------------------- interval events

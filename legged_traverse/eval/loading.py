@@ -11,7 +11,7 @@ from legged_traverse.runner_factory import make_runner
 from legged_traverse.tasks.protocols import ObstacleTaskCfg
 from legged_traverse.utils.cli import apply_overrides, default_device, seed_everything
 from legged_traverse.utils.runs import resolve_checkpoint
-from legged_traverse.utils.trained_physics import apply_trained_control
+from legged_traverse.utils.trained_physics import apply_trained_physics
 
 EVAL_SPEED = 0.8  # [m/s] the forward command of evaluate and Table II (heading 0, no sideways command)
 EVAL_EPISODE_S = 10.0  # [s] one episode per env (the paper's Table II: 10 s)
@@ -89,7 +89,7 @@ def logs_root(args) -> str:
 
 
 def load_env_and_runner(args, env_cfg, train_cfg):
-    """Seed, make the env (with the joint law the checkpoint was trained with) and a runner, and load the checkpoint.
+    """Seed, make the env (with the physics the checkpoint was trained with) and a runner, and load the checkpoint.
 
     Returns:
         (env, runner, checkpoint path, device).
@@ -97,7 +97,7 @@ def load_env_and_runner(args, env_cfg, train_cfg):
     device = default_device(args.device)
     seed_everything(train_cfg.seed)
     path = checkpoint_path(args, train_cfg)
-    for line in apply_trained_control(env_cfg, path, getattr(args, "set", None)):
+    for line in apply_trained_physics(env_cfg, path, getattr(args, "set", None)):
         print(line, file=sys.stderr)
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
     runner = make_runner(env, train_cfg, log_dir=None, device=device, verbose=getattr(args, "verbose", False))

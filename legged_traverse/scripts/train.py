@@ -20,7 +20,7 @@ from legged_traverse.utils.config import class_to_dict, differences
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
-from legged_traverse.utils.trained_physics import apply_trained_control
+from legged_traverse.utils.trained_physics import apply_trained_physics
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
 
 
@@ -39,8 +39,6 @@ def train(args):
         resume_path = resolve_checkpoint(logs_root, r.experiment_name, r.load_run, r.checkpoint)
         load_checkpoint_file(resume_path, required_key=runner_class(train_cfg).checkpoint_key)
         check_same_task(resume_path, args.task)
-        if ranks.is_main:
-            warn_config_drift(os.path.dirname(resume_path), env_cfg, train_cfg)
     teacher_path = None
     if not r.resume and hasattr(train_cfg, "teacher"):  # a student run starts from a trained teacher
         teacher_path = resolve_teacher(
@@ -50,11 +48,13 @@ def train(args):
             r.experiment_name.removesuffix("_student"),
         )
         load_checkpoint_file(teacher_path)
-    # a resumed run goes on with the joint law it was trained with, a student with its teacher's
+    # a resumed run goes on with the physics it was trained with, a student with its teacher's
     trained_from = resume_path or teacher_path
     if trained_from:
-        for line in apply_trained_control(env_cfg, trained_from, getattr(args, "set", None)):
+        for line in apply_trained_physics(env_cfg, trained_from, getattr(args, "set", None)):
             print(line)
+    if resume_path and ranks.is_main:  # what still differs from the run: --set, and the groups not restored
+        warn_config_drift(os.path.dirname(resume_path), env_cfg, train_cfg)
 
     env = task_registry.make_env(args.task, env_cfg, device=device, verbose=ranks.is_main)
     log_dir = None
@@ -103,7 +103,7 @@ def check_same_task(checkpoint: str, task: str) -> None:
 
 # The groups whose change alters what a resumed run learns; the rest (num_envs, run names, ...) may differ freely.
 DRIFT_GROUPS = {
-    "env_cfg.json": ("rewards", "obstacles", "commands", "events"),
+    "env_cfg.json": ("rewards", "obstacles", "commands", "events", "control"),
     "train_cfg.json": ("algorithm",),
 }
 

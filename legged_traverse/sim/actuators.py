@@ -12,8 +12,25 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+# The PD law's parameters that do not depend on the gains: (model field, column, value).
+PD_LAW_CONSTANTS = (("actuator_biasprm", 0, 0.0),)
 
-def apply_pd_law(m: mujoco.MjModel, kp: float, kd: float, clamp_targets: bool) -> None:
+
+def pd_gain_columns(kp, kd, strength=1.0) -> tuple[tuple[str, int, object], ...]:
+    """The PD law's gain-dependent actuator parameters as ``(model field, column, value)``: its layout's one place.
+
+    ``gain0 = kp``, ``bias1 = -kp``, ``bias2 = -kd`` (``bias0`` is :data:`PD_LAW_CONSTANTS`'), each scaled by
+    ``strength``. ``kp``, ``kd`` and ``strength`` broadcast: scalars, one per joint, or one per world and joint (the
+    motor-strength randomisation, which writes them into each world's copy of the fields).
+    """
+    return (
+        ("actuator_gainprm", 0, kp * strength),
+        ("actuator_biasprm", 1, -kp * strength),
+        ("actuator_biasprm", 2, -kd * strength),
+    )
+
+
+def apply_pd_law(m: mujoco.MjModel, kp, kd, clamp_targets: bool) -> None:
     """Set every actuator of ``m`` to the PD law with gains ``kp``/``kd`` and the model's torque limits.
 
     Raises:
@@ -23,10 +40,8 @@ def apply_pd_law(m: mujoco.MjModel, kp: float, kd: float, clamp_targets: bool) -
         free = np.flatnonzero(~m.actuator_forcelimited)
         names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, int(i)) for i in free]
         raise ValueError(f"actuators {names} have no forcerange: the PD law clips each torque at the motor's limit")
-    m.actuator_gainprm[:, 0] = kp
-    m.actuator_biasprm[:, 0] = 0.0
-    m.actuator_biasprm[:, 1] = -kp
-    m.actuator_biasprm[:, 2] = -kd
+    for field, column, value in PD_LAW_CONSTANTS + pd_gain_columns(kp, kd):
+        getattr(m, field)[:, column] = value
     m.actuator_ctrllimited[:] = bool(clamp_targets)
 
 

@@ -1,8 +1,12 @@
 """Physics settings that belong to a trained policy, not to the task's current defaults.
 
-A policy is played, evaluated and resumed with the joint law it was trained with: its run's ``env_cfg.json`` records
-``control.clamp_targets_to_joint_range``; runs from before that option existed were trained with the clamp. A
-``--set env.control.<key>=…`` on the command line still wins.
+A policy is played, evaluated, exported and resumed (and a student distilled from its teacher) with the physics it
+was trained with: every ``control`` and ``sim`` setting that its run's ``env_cfg.json`` records and the current
+config also has (the gains, the PD law, ``dt``, ``decimation``, the solver's iterations, per-joint settings, ...) is
+taken from the run, key by key, whatever the keys are. Not taken: the simulator's buffer sizes and how a step is
+executed (:data:`RUNTIME_KEYS`), which change what a machine can run, not what is simulated. A setting the run does
+not record keeps the value of runs that predate it (:data:`LEGACY_VALUES`), else the current one. A
+``--set env.control.<key>=…`` (or ``env.sim.<key>``) on the command line still wins.
 """
 
 from __future__ import annotations
@@ -10,26 +14,77 @@ from __future__ import annotations
 import json
 import os
 
-TRAINED_CONTROL_KEYS = {"clamp_targets_to_joint_range": True}  # key -> value of runs that predate the key
+from legged_traverse.utils.config import class_to_dict, is_config_node
+
+TRAINED_GROUPS = ("control", "sim")
+# Capacity and execution, not physics: a run's buffer sizes may be too small for harder evaluation courses, and CUDA
+# graphs and the health-check interval give the same steps (tests/test_step_graph.py, test_host_syncs.py).
+RUNTIME_KEYS = frozenset(
+    {"sim.nconmax", "sim.njmax", "sim.use_cuda_graph", "sim.cuda_graph_step", "sim.overflow_check_interval"}
+)
+# Settings that runs from before they existed do not record, and the value those runs were trained with.
+LEGACY_VALUES = {"control.clamp_targets_to_joint_range": True}
 
 
-def apply_trained_control(env_cfg, checkpoint_path: str, cli_settings: list[str] | None = None) -> list[str]:
-    """Set ``env_cfg.control`` to the law recorded beside ``checkpoint_path``; returns one line per change made."""
+def recorded_env_cfg(checkpoint_path: str) -> tuple[dict, str] | None:
+    """The ``env_cfg.json`` beside ``checkpoint_path`` and its path; None where there is none or it is unreadable."""
     path = os.path.join(os.path.dirname(os.path.abspath(checkpoint_path)), "env_cfg.json")
     if not os.path.isfile(path):
-        return []
+        return None
     try:
         with open(path) as f:
-            recorded = json.load(f).get("control", {})
+            recorded = json.load(f)
     except (OSError, ValueError):
+        return None
+    return (recorded, path) if isinstance(recorded, dict) else None
+
+
+def apply_trained_physics(env_cfg, checkpoint_path: str, cli_settings: list[str] | None = None) -> list[str]:
+    """Set ``env_cfg``'s ``control`` and ``sim`` to what the run of ``checkpoint_path`` recorded.
+
+    Returns:
+        One line per setting changed, naming the file it came from.
+    """
+    found = recorded_env_cfg(checkpoint_path)
+    if found is None:
         return []
-    explicit = {s.split("=", 1)[0].strip() for s in cli_settings or []}
+    recorded, path = found
+    explicit = {s.split("=", 1)[0].strip().removeprefix("env.") for s in cli_settings or []}
     lines = []
-    for key, legacy in TRAINED_CONTROL_KEYS.items():
-        if f"env.control.{key}" in explicit:
-            continue
-        value = recorded.get(key, legacy)
-        if getattr(env_cfg.control, key) != value:
-            setattr(env_cfg.control, key, value)
-            lines.append(f"control.{key} = {value}: the law this policy was trained with ({path})")
+    for group in TRAINED_GROUPS:
+        node = getattr(env_cfg, group, None)
+        if node is not None:
+            lines += _restore(node, recorded.get(group), group, explicit, path)
     return lines
+
+
+def _restore(node, recorded, where: str, explicit: set[str], path: str) -> list[str]:
+    """Set each setting of config node ``node`` (at dotted ``where``) to ``recorded``'s; returns the changes."""
+    recorded = recorded if isinstance(recorded, dict) else {}
+    lines = []
+    for key in class_to_dict(node):  # the node's settings, whatever their names
+        dotted, current = f"{where}.{key}", getattr(node, key)
+        if dotted in RUNTIME_KEYS or dotted in explicit:
+            continue
+        if is_config_node(current):
+            lines += _restore(current, recorded.get(key), dotted, explicit, path)
+            continue
+        if key in recorded:
+            value = _like(current, recorded[key])
+        elif dotted in LEGACY_VALUES:
+            value = LEGACY_VALUES[dotted]
+        else:
+            continue
+        if value != current:
+            setattr(node, key, value)
+            lines.append(f"{dotted} = {value!r}: the setting this policy was trained with ({path})")
+    return lines
+
+
+def _like(current, value):
+    """``value`` as read from JSON, in the type of ``current`` where JSON lost it (a tuple; an int written as float)."""
+    if isinstance(current, tuple) and isinstance(value, list):
+        return tuple(value)
+    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
