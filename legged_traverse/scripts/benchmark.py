@@ -28,7 +28,14 @@ from legged_traverse.runner_factory import make_runner
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.tasks.protocols import CollisionTask
-from legged_traverse.utils.cli import add_device_arg, default_device, new_parser, one_line_errors, seed_everything
+from legged_traverse.utils.cli import (
+    add_device_arg,
+    add_import_arg,
+    default_device,
+    new_parser,
+    one_line_errors,
+    seed_everything,
+)
 
 
 def _sync(device: str) -> None:
@@ -161,6 +168,7 @@ def build_parser():
     """The arguments of benchmark: the task, the env counts, the device, the timed steps and iterations."""
     p = new_parser(__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_flat", help="registered task name")
+    add_import_arg(p)
     p.add_argument("--num_envs", default="4096", help="one count or a comma-separated list, e.g. 4096,16384")
     add_device_arg(p)
     p.add_argument("--steps", type=int, default=200, help="steps per timed phase")

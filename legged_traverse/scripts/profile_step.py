@@ -29,7 +29,14 @@ import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.runner_factory import make_runner
 from legged_traverse.tasks.traverse import collision
-from legged_traverse.utils.cli import add_device_arg, default_device, new_parser, one_line_errors, seed_everything
+from legged_traverse.utils.cli import (
+    add_device_arg,
+    add_import_arg,
+    default_device,
+    new_parser,
+    one_line_errors,
+    seed_everything,
+)
 from legged_traverse.utils.host_syncs import count_host_syncs
 
 # (owner attribute path relative to the env, method, section name); owners missing on a task are skipped.
@@ -255,6 +262,7 @@ def build_parser():
     """The arguments of profile_step: the task, the envs, the device, the timed steps and iterations, the format."""
     p = new_parser(__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_traverse", help="registered task name")
+    add_import_arg(p)
     p.add_argument("--num_envs", type=int, default=4096, help="number of parallel envs")
     add_device_arg(p)
     p.add_argument("--steps", type=int, default=50, help="timed env steps (and steps of the host-sync count)")

@@ -13,7 +13,7 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
-from legged_traverse.utils.cli import new_parser, one_line_errors
+from legged_traverse.utils.cli import add_import_arg, new_parser, one_line_errors
 
 SPACING = 2.0  # [m] between envs in the pictures
 
@@ -90,6 +90,7 @@ def build_parser():
     """The arguments of show_course: the task, the levels, the ranges, and which of the three outputs to write."""
     p = new_parser(__doc__.splitlines()[0])
     p.add_argument("--task", default="go2_traverse", help="registered task name")
+    add_import_arg(p)
     p.add_argument("--levels", type=int, nargs="+", default=[0, 5, 9], help="curriculum levels to show")
     p.add_argument("--test_ranges", action="store_true", help="use the test ranges of Table I")
     p.add_argument("--steps", type=int, default=25, help="env steps the robots stand before the snapshot")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import ast
 import functools
+import importlib
+import importlib.util
 import os
 import random
 import sys
@@ -87,6 +89,81 @@ def add_run_args(
         f"string; default: none).{saved}",
     )
     add_verbose_arg(p)
+    add_import_arg(p)
+
+
+class ImportModule(argparse.Action):
+    """``--import MODULE``: import a user's module as soon as the flag is parsed, before any task is looked up.
+
+    Its tasks (``task_registry.register``) and obstacle types (``Obstacle`` subclasses) register on import, so the
+    script finds them. ``MODULE`` is a module name on ``sys.path`` or the path of a ``.py`` file. A module that is not
+    found is a user error (one line through :func:`one_line_errors`); an error raised inside the module keeps its
+    traceback (it is the module's bug).
+    """
+
+    def __call__(self, parser, namespace, value, option_string=None) -> None:
+        """Import ``value`` and add it to the namespace's list of imported modules.
+
+        Raises:
+            ValueError: no module named ``value`` on ``sys.path``.
+            FileNotFoundError: ``value`` ends in ``.py`` and no such file exists.
+        """
+        try:
+            import_user_module(value)
+        except ModuleNotFoundError as e:
+            if e.name is None or not (value == e.name or value.startswith(e.name + ".")):
+                raise  # the module was found, and it imports something missing: its own error
+            raise ValueError(
+                f"--import {value}: no module named {e.name!r} on sys.path (give a .py file's path, or add its "
+                "folder to PYTHONPATH)"
+            ) from None
+        setattr(namespace, self.dest, [*(getattr(namespace, self.dest, None) or []), value])
+
+
+def import_user_module(name: str):
+    """Import module ``name`` (dotted, on ``sys.path``) or the ``.py`` file at path ``name``; returns the module.
+
+    A file is imported under its base name (``my_tasks.py``: ``my_tasks``), once: importing it again returns the
+    module already loaded.
+
+    Raises:
+        ModuleNotFoundError: no module of that name.
+        FileNotFoundError: no file at that path.
+        ValueError: another module of the file's base name is already imported.
+    """
+    if not name.endswith(".py"):
+        return importlib.import_module(name)
+    path = os.path.abspath(name)
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"--import {name}: no such file")
+    module_name = os.path.splitext(os.path.basename(path))[0]
+    loaded = sys.modules.get(module_name)
+    if loaded is not None:
+        if os.path.abspath(getattr(loaded, "__file__", None) or "") == path:
+            return loaded
+        raise ValueError(f"--import {name}: a module named {module_name!r} is already imported; rename the file")
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[module_name]  # a failed import leaves no half-made module behind
+        raise
+    return module
+
+
+def add_import_arg(p: argparse.ArgumentParser) -> None:
+    """``--import MODULE`` (repeatable): a user's module whose tasks and obstacle types the script should know."""
+    p.add_argument(
+        "--import",
+        dest="imports",
+        action=ImportModule,
+        default=[],
+        metavar="MODULE",
+        help="import a module of yours first, so that the tasks and obstacle types it registers are found; a module "
+        "name on sys.path or a .py file, repeatable (default: none)",
+    )
 
 
 def add_device_arg(p: argparse.ArgumentParser) -> None:
