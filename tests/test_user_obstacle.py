@@ -1,5 +1,6 @@
 """A user's obstacle type defined outside the package (tests/user_obstacles/my_obstacles.py, loaded from its path):
-registration, slot geometry in the sim, stepping, the collision domain, and start-up errors (CPU Warp)."""
+registration, slot geometry in the sim, stepping, the collision domain, start-up errors, and the warning for a box
+thinner than the collision-domain grid (CPU Warp)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,10 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
-from legged_traverse.tasks.traverse.collision import occupancy
-from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
+from legged_traverse.tasks.traverse.collision import ThinObstacleWarning, grid_offsets, occupancy, thin_obstacle_lines
+from legged_traverse.terrain.course import make_obstacles
+from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle, level_values
+from legged_traverse.terrain.obstacles.base import stack_boxes, vec3
 from legged_traverse.utils.math import yaw_from_quat
 
 MODULE_PATH = Path(__file__).resolve().parent / "user_obstacles" / "my_obstacles.py"
@@ -141,3 +144,54 @@ def test_reversed_range_fails_at_task_start_up(user):
             task_registry.make_env(user.TASK, cfg, verbose=False)
     finally:
         OBSTACLE_TYPES.pop("reversed_stairs_user", None)
+
+
+class Hurdle(Obstacle):
+    """A user's hurdle: two posts and a 4 cm bar across the path, its top at the difficulty value."""
+
+    name = "hurdle_user"
+    num_boxes = 3
+    train_range = [0.15, 0.25]
+    test_range = [0.20, 0.25]
+    measures = "height of the bar's top [m]"
+    bar = 0.04  # [m] thick along x and z: thinner than the 0.05 m collision-domain grid
+    width = 1.0  # [m] between the posts
+
+    def boxes(self, value: torch.Tensor, side: torch.Tensor, start_x: float):
+        x, post = start_x + self.bar / 2, 0.05
+        posts = [
+            (vec3(value, x, s * self.width / 2, value / 2), vec3(value, post / 2, post / 2, value / 2)) for s in (-1, 1)
+        ]
+        bar = (vec3(value, x, 0.0, value - self.bar / 2), vec3(value, self.bar / 2, self.width / 2, self.bar / 2))
+        return stack_boxes(*posts, bar)
+
+
+def test_built_in_obstacles_are_thick_enough_for_the_grid():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    obstacles, _ = make_obstacles(cfg.obstacles)
+    for use_test in (False, True):
+        values = torch.stack([level_values(o.test_range if use_test else o.train_range, 10) for o in obstacles])
+        assert thin_obstacle_lines(obstacles, values, 1.2, float(cfg.collision_domain.resolution)) == []
+
+
+def test_an_obstacle_thinner_than_the_grid_warns_at_start_up(user):
+    cfg = quiet_cfg(user.TASK)
+    spacing = float(cfg.collision_domain.resolution)
+    offsets = grid_offsets(tuple(cfg.collision_domain.size), spacing)
+    base = torch.tensor([[1.0, 0.0, 0.30]])  # 20 cm before the bar, the grid's rows at z = 0.075, 0.125, ...
+    seen = {}
+    for top in (0.22, 0.23):  # why it warns: a bar between two rows of points is invisible, one on a row is not
+        c, h = Hurdle().boxes(torch.tensor([top]), torch.ones(1), 1.2)
+        seen[top] = int(occupancy(base, torch.zeros(1), offsets, c[:, 2:], h[:, 2:]).sum())
+    assert seen[0.22] == 0 and seen[0.23] > 0, seen
+    try:
+        cfg.obstacles.proportions = {"hurdle_user": 1.0, "tunnel": 1.0}
+        with pytest.warns(ThinObstacleWarning) as record:
+            env = task_registry.make_env(user.TASK, cfg, verbose=False)
+        lines = [str(w.message) for w in record if issubclass(w.category, ThinObstacleWarning)]
+        assert len(lines) == 1, lines  # one line for the type, naming its thinnest box
+        assert lines[0].startswith("obstacle 'hurdle_user': box 2 is 0.04 m thick along ")
+        assert f"grid spacing collision_domain.resolution = {spacing:g} m" in lines[0]
+        assert env.course.names == ["hurdle_user", "tunnel"]
+    finally:
+        OBSTACLE_TYPES.pop("hurdle_user", None)

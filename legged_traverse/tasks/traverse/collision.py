@@ -65,6 +65,45 @@ def occupancy(
     return inside.all(dim=3).any(dim=1)
 
 
+class ThinObstacleWarning(UserWarning):
+    """An obstacle box thinner than the collision-domain grid spacing: h_t can miss it."""
+
+
+def thin_obstacle_lines(obstacles, values: torch.Tensor, start_x: float, resolution: float) -> list[str]:
+    """One line per obstacle type that has a box thinner than the grid spacing at one of its levels.
+
+    A box at least ``resolution`` thick along every axis always holds a grid point once it is inside the domain; a
+    thinner one can fall between two rows of points, so the collision domain h_t shows none of it at some robot
+    positions (a 4 cm hurdle bar on a 5 cm grid). Each line names the type, its thinnest box and axis, the thickness,
+    the difficulty value it has there and the spacing.
+
+    Args:
+        obstacles: The course's obstacle instances (``ObstacleCourse.obstacles``).
+        values: Their difficulty value per level, the ranges in use. Shape: (types, levels).
+        start_x: x of the obstacles' front edge [m].
+        resolution: The collision domain's grid spacing [m].
+
+    Returns:
+        The lines, empty when every box is at least ``resolution`` thick.
+    """
+    lines = []
+    for obstacle, value in zip(obstacles, values, strict=True):
+        side = torch.tensor([-1.0, 1.0], device=value.device).repeat_interleave(value.shape[0])
+        _, halves = obstacle.boxes(value.repeat(2), side, start_x)  # (2 * levels, boxes, 3): both sides
+        thickness = 2.0 * halves
+        flat = int(thickness.argmin())
+        row, box, axis = flat // thickness[0].numel(), flat // 3 % thickness.shape[1], flat % 3
+        thinnest = float(thickness.flatten()[flat])
+        if thinnest < resolution - 1e-6:
+            lines.append(
+                f"obstacle {obstacle.name!r}: box {box} is {thinnest:.3g} m thick along {'xyz'[axis]} (at difficulty "
+                f"{float(value.repeat(2)[row]):.3g}), thinner than the collision-domain grid spacing "
+                f"collision_domain.resolution = {resolution:g} m: the collision domain h_t can miss it (no grid point "
+                f"inside) at some robot positions; make the box at least {resolution:g} m thick or the grid finer"
+            )
+    return lines
+
+
 def link_collisions(
     force: torch.Tensor,
     threshold: float,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import torch
 
 from legged_traverse.envs.legged_robot import LeggedRobot
@@ -82,6 +84,9 @@ class LeggedTraverse(LeggedRobot):
         self.penetrable_walls = PenetrableWalls(self.cfg.obstacles, self.course.type_idx, self.course.names, links)
         cd = self.cfg.collision_domain
         self.domain_offsets = collision.grid_offsets(tuple(cd.size), float(cd.resolution), dev)
+        start_x, resolution = float(self.cfg.obstacles.start_x), float(cd.resolution)
+        for line in collision.thin_obstacle_lines(self.course.obstacles, self.course.values, start_x, resolution):
+            warnings.warn(line, collision.ThinObstacleWarning, stacklevel=2)  # Python shows each line once
         adr = torch.tensor(self.scene.obstacle_contacts.adr, device=dev, dtype=torch.long)
         self.obstacle_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)
         self.is_foot = torch.zeros(len(self.link_names), dtype=torch.bool, device=dev)
