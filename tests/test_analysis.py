@@ -14,6 +14,7 @@ from legged_traverse.eval import table2
 from legged_traverse.eval.estimator_metrics import add_counts, confusion_counts, scores
 from legged_traverse.eval.latent import history_length
 from legged_traverse.eval.policies import resolve_policies, resolve_policy
+from legged_traverse.registry import task_registry
 from legged_traverse.scripts import estimator_accuracy as estimator_cli
 from legged_traverse.scripts import table2 as table2_cli
 from legged_traverse.scripts import tsne_latent as tsne_cli
@@ -51,33 +52,37 @@ def test_metric_refuses_mismatched_shapes():
         confusion_counts(torch.zeros(3, 2, dtype=torch.bool), torch.zeros(3, 3, dtype=torch.bool))
 
 
+def traverse_types() -> list[str]:
+    """The obstacle types go2_traverse (the shipped policies' task) is configured with."""
+    return list(task_registry.make_cfgs("go2_traverse")[0].obstacles.proportions)
+
+
 def fabricated_results() -> list[dict]:
-    def per_type(sr, disp):
-        return {
-            o: {"success_rate": sr, "mean_displacement": disp, "fall_rate": 0.1, "envs": 8}
-            for o in table2.OBSTACLE_TYPES
-        }
+    def per_type(sr, disp, types):
+        return {o: {"success_rate": sr, "mean_displacement": disp, "fall_rate": 0.1, "envs": 8} for o in types}
 
     return [
-        {"name": "teacher_a", "task": "go2_traverse", "per_type": per_type(0.5, 0.75)},
-        {"name": "mine", "task": "my_new_task", "per_type": per_type(0.25, 0.125)},
+        {"name": "teacher_a", "task": "go2_traverse", "per_type": per_type(0.5, 0.75, table2.PAPER_COLUMNS)},
+        {"name": "mine", "task": "my_new_task", "per_type": per_type(0.25, 0.125, ["highland", "stairs_user"])},
     ]
 
 
 def test_table2_writers_on_fabricated_results(tmp_path):
     rows = table2.table_rows(fabricated_results())
-    assert len(rows) == 8 and {r["paper_row"] for r in rows} == {"Teacher", ""}
+    assert len(rows) == 6 and {r["paper_row"] for r in rows} == {"Teacher", ""}
     path = tmp_path / "t.csv"
     table2.write_csv(rows, str(path))
     with open(path) as f:
         read = list(csv.DictReader(f))
-    assert [r["policy"] for r in read] == ["teacher_a"] * 4 + ["mine"] * 4
+    assert [r["policy"] for r in read] == ["teacher_a"] * 4 + ["mine"] * 2
+    assert read[-1]["obstacle"] == "stairs_user"  # a user's type is a column of its own
     assert read[0]["obstacle"] == "highland" and float(read[0]["success_rate"]) == 0.5
     text = table2.markdown(rows, ["- fabricated"])
     assert "- fabricated" in text
-    assert "| teacher_a | go2_traverse | Teacher | 0.50 (0.99) | 0.50 (1.00) | 0.50 (1.00) | 0.50 (1.00) |" in text
+    assert "| policy | task | paper row | highland | barrier | tunnel | crack | stairs_user |" in text
+    assert "| teacher_a | go2_traverse | Teacher | 0.50 (0.99) | 0.50 (1.00) | 0.50 (1.00) | 0.50 (1.00) | - |" in text
     assert "| teacher_a | go2_traverse | Teacher | 0.750 (1.000) |" in text
-    assert "| mine | my_new_task | - | 0.25 (-) | 0.25 (-) | 0.25 (-) | 0.25 (-) |" in text
+    assert "| mine | my_new_task | - | 0.25 (-) | - | - | - | 0.25 (-) |" in text
     assert table2.paper_value("Ours", "mean_displacement", "crack") == 0.798
 
 
@@ -131,7 +136,7 @@ def test_table2_end_to_end(tmp_path, repo_untouched, capsys):
     with open(folder / "table2.csv") as f:
         read = list(csv.DictReader(f))
     assert [(r["policy"], r["obstacle"]) for r in read] == [
-        (p, o) for p in ("go2_traverse_teacher", "go2_traverse_student") for o in table2.OBSTACLE_TYPES
+        (p, o) for p in ("go2_traverse_teacher", "go2_traverse_student") for o in traverse_types()
     ]
     text = (folder / "table2.md").read_text()
     assert "4 robots per policy on the CPU, seed 1" in text and "this run is smaller or on the CPU" in text
@@ -149,7 +154,7 @@ def test_estimator_accuracy_end_to_end(tmp_path, repo_untouched, capsys):
     links = list(dict.fromkeys(r["link"] for r in rows))
     with open(folder / "estimator_accuracy.csv") as f:
         read = list(csv.DictReader(f))
-    assert len(read) == 5 * len(links) and {r["obstacle"] for r in read} == {*table2.OBSTACLE_TYPES, "all"}
+    assert len(read) == 5 * len(links) and {r["obstacle"] for r in read} == {*traverse_types(), "all"}
     assert {r["history_length"] for r in read} == {"10"}
     text = (folder / "estimator_accuracy.md").read_text()
     assert "## go2_traverse_teacher (collision-estimator history: 10 steps)" in text

@@ -3,20 +3,23 @@
 Written as markdown (the paper's numbers beside), CSV and a grouped bar chart.
 
 A result is one policy's ``evaluate_success`` output (:mod:`legged_traverse.eval.obstacle_ranges`) with its ``name``
-and ``task``; :func:`table_rows` flattens a list of them into one row per (policy, obstacle type).
+and ``task``; :func:`table_rows` flattens a list of them into one row per (policy, obstacle type). The columns are the
+obstacle types the policies were evaluated on (their task's ``obstacles.proportions``, a user's types too); the
+paper's number stands beside the types the paper has.
 """
 
 from __future__ import annotations
 
 from legged_traverse.eval import report_files
 
-OBSTACLE_TYPES = ("highland", "barrier", "tunnel", "crack")
 METRICS = ("success_rate", "mean_displacement")
 METRIC_TITLES = {"success_rate": "success rate", "mean_displacement": "mean displacement"}
 CSV_FIELDS = ("policy", "task", "paper_row", "obstacle", "success_rate", "mean_displacement", "fall_rate", "envs")
 
 # The paper's Table II (LaTeX table "tab:my_label", 4096 robots, 10 s, test ranges): per row, success rate and
-# average displacement for highland, barrier, tunnel, crack.
+# average displacement, one value per column of PAPER_COLUMNS. Only the paper's numbers: the table's own columns are
+# the evaluated types.
+PAPER_COLUMNS = ("highland", "barrier", "tunnel", "crack")
 PAPER_TABLE2 = {
     "Baseline": {"success_rate": (0.00, 0.12, 0.00, 0.00), "mean_displacement": (0.004, 0.132, 0.005, 0.006)},
     "RMA": {"success_rate": (0.27, 0.61, 0.67, 0.53), "mean_displacement": (0.256, 0.550, 0.614, 0.497)},
@@ -43,9 +46,9 @@ PAPER_ROW_OF_TASK = {
 def paper_value(paper_row: str | None, metric: str, obstacle: str) -> float | None:
     """The paper's Table II number of ``paper_row`` (None: no such row, or a type the paper does not have)."""
     row = PAPER_TABLE2.get(paper_row or "")
-    if row is None or obstacle not in OBSTACLE_TYPES:
+    if row is None or obstacle not in PAPER_COLUMNS:
         return None
-    return row[metric][OBSTACLE_TYPES.index(obstacle)]
+    return row[metric][PAPER_COLUMNS.index(obstacle)]
 
 
 def table_rows(results: list[dict]) -> list[dict]:
