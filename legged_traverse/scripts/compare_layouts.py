@@ -2,11 +2,12 @@
 
 ``python -m legged_traverse.scripts.compare_layouts --num_envs 4096``
 
-- ``slots``: every world holds one obstacle (2 box slots on a mocap body) at its own difficulty — what
+- ``slots``: every world holds one obstacle (box slots on a mocap body) at its own difficulty — what
   ``go2_traverse`` uses.
-- ``grid``: every world holds the whole course (4 types x ``--levels`` levels of static boxes on the world body,
-  legged_gym-style) and each world's robot stands in its own cell of that grid.
-Both use the same Go2 scene and obstacle geometry; robots stand under PD. Prints JSON, and writes it as
+- ``grid``: every world holds the whole course (each of the task's obstacle types x ``--levels`` levels of static
+  boxes on the world body, legged_gym-style) and each world's robot stands in its own cell of that grid.
+Both use the same Go2 scene and the obstacle types the task (``--task``, default go2_traverse; ``--import`` loads a
+user's) configures, with their geometry; robots stand under PD. Prints JSON, and writes it as
 ``layouts.json`` (with its provenance) to a new ``logs/analysis/<date>_compare_layouts/`` or ``--out_dir``.
 """
 
@@ -25,19 +26,25 @@ from legged_traverse.eval.report_files import Outputs
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
-from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS
-from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, level_values
-from legged_traverse.utils.cli import add_device_arg, add_logs_root_arg, default_device, new_parser, one_line_errors
+from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
+from legged_traverse.terrain.obstacles import Obstacle, level_values
+from legged_traverse.utils.cli import (
+    add_device_arg,
+    add_import_arg,
+    add_logs_root_arg,
+    default_device,
+    new_parser,
+    one_line_errors,
+)
 from legged_traverse.utils.provenance import provenance
 
 CELL = 4.0  # [m] grid pitch of the shared course
 
 
-def _course_boxes(levels: int):
+def _course_boxes(obstacles: list[Obstacle], levels: int):
     """All (type, level) obstacles of the course, each at its grid cell: list of (center, half) in world frame."""
     boxes = []
-    for row, name in enumerate(("highland", "barrier", "tunnel", "crack")):
-        obstacle = OBSTACLE_TYPES[name]()
+    for row, obstacle in enumerate(obstacles):
         for col, value in enumerate(level_values(obstacle.train_range, levels)):
             c, h = obstacle.boxes(value.view(1), torch.ones(1), 1.2)
             for k in range(c.shape[1]):
@@ -45,12 +52,11 @@ def _course_boxes(levels: int):
     return boxes
 
 
-def _grid_model(levels: int) -> mujoco.MjModel:
-    cfg, _ = task_registry.make_cfgs("go2_flat")
-    spec = mujoco.MjSpec.from_file(cfg.asset.file)
+def _grid_model(asset_file: str, obstacles: list[Obstacle], levels: int) -> mujoco.MjModel:
+    spec = mujoco.MjSpec.from_file(asset_file)
     floor = spec.worldbody.add_geom()
     floor.name, floor.type, floor.size = "floor", mujoco.mjtGeom.mjGEOM_PLANE, [0.0, 0.0, 0.05]
-    for i, (c, h) in enumerate(_course_boxes(levels)):
+    for i, (c, h) in enumerate(_course_boxes(obstacles, levels)):
         g = spec.worldbody.add_geom()
         g.name, g.type, g.pos, g.size = f"course_{i}", mujoco.mjtGeom.mjGEOM_BOX, c, h
     return spec.compile()
@@ -80,7 +86,7 @@ def _stand(sim: WarpSim, m: mujoco.MjModel, xy: torch.Tensor | None) -> None:
         sim.qpos[:, 0:2] = xy
 
 
-def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
+def compare(num_envs: int, levels: int, steps: int, device: str, task: str = "go2_traverse") -> dict:
     """Time ``steps`` physics steps of ``num_envs`` standing robots in the slots layout and in the grid layout.
 
     Args:
@@ -88,21 +94,30 @@ def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
         levels: Difficulty levels per obstacle type in the grid layout.
         steps: Physics steps to time per layout.
         device: Torch device.
+        task: The obstacle task whose configured obstacle types (``obstacles.proportions``) make the course.
 
     Returns:
         The physics steps per second and geoms per world of each layout, with the device and card.
+
+    Raises:
+        ValueError: a task without obstacles.
     """
-    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    cfg, _ = task_registry.make_cfgs(task)
+    if not hasattr(cfg, "obstacles"):
+        raise ValueError(f"task {task!r} has no obstacles to lay out")
+    obstacles, _ = make_obstacles(cfg.obstacles)
     out = {
+        "task": task,
+        "obstacle_types": [o.name for o in obstacles],
         "num_envs": num_envs,
         "device": device,
         "card": torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu",
     }
 
-    # slots: the go2_traverse scene and its own course code
-    from legged_traverse.terrain.course import ObstacleCourse
-
-    scene = build_scene(cfg.asset.file, GO2_LINKS, 0.005, 4, 8, obstacle_slots=2)
+    # slots: the task's scene and its own course code
+    scene = build_scene(
+        cfg.asset.file, list(cfg.asset.link_bodies), 0.005, 4, 8, obstacle_slots=max(o.num_boxes for o in obstacles)
+    )
     fields = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
     sim = WarpSim(
         scene.model, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320, batched_fields=fields)
@@ -121,9 +136,9 @@ def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
     del sim
 
     # grid: the whole course in every world, robots spread over the cells
-    m = _grid_model(levels)
+    m = _grid_model(cfg.asset.file, obstacles, levels)
     sim = WarpSim(m, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320))
-    cell = torch.arange(num_envs, device=device) % (4 * levels)
+    cell = torch.arange(num_envs, device=device) % (len(obstacles) * levels)
     xy = torch.stack([(cell % levels).float() * CELL, (cell // levels).float() * CELL], dim=1)
     _stand(sim, m, xy)
     out["grid_physics_steps_per_s"] = round(_time(sim, steps, device))
@@ -134,6 +149,7 @@ def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
 def build_parser():
     """compare_layouts' arguments: the envs, the grid's levels, the timed steps, the device and the output folder."""
     p = new_parser(__doc__.splitlines()[0])
+    p.add_argument("--task", default="go2_traverse", help="obstacle task whose obstacle types make the course")
     p.add_argument("--num_envs", type=int, default=4096, help="worlds (standing robots)")
     p.add_argument("--levels", type=int, default=10, help="difficulty levels per obstacle type in the grid layout")
     p.add_argument("--steps", type=int, default=100, help="physics steps timed per layout")
@@ -144,6 +160,7 @@ def build_parser():
         help="where layouts.json goes (default: a new <logs_root>/analysis/<date>_compare_layouts/)",
     )
     add_logs_root_arg(p)
+    add_import_arg(p)
     return p
 
 
@@ -152,7 +169,7 @@ def main(argv: list[str] | None = None) -> dict:
     """Parse ``argv`` (default: ``sys.argv``), compare the two layouts, print the result as JSON and write it."""
     a = build_parser().parse_args(argv)
     device = default_device(a.device)
-    result = compare(a.num_envs, a.levels, a.steps, device)
+    result = compare(a.num_envs, a.levels, a.steps, device, a.task)
     record = provenance("legged_traverse.scripts.compare_layouts", argv, None, device)
     out = Outputs.for_run(a.out_dir, a.logs_root or legged_traverse.LOGS_DIR, "compare_layouts", record)
     with open(out.path("layouts.json"), "w") as f:
