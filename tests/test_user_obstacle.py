@@ -195,3 +195,13 @@ def test_an_obstacle_thinner_than_the_grid_warns_at_start_up(user):
         assert env.course.names == ["hurdle_user", "tunnel"]
     finally:
         OBSTACLE_TYPES.pop("hurdle_user", None)
+
+
+def test_compare_layouts_lays_out_the_tasks_own_types(user):
+    from legged_traverse.scripts.compare_layouts import compare
+
+    out = compare(num_envs=2, levels=2, steps=2, device="cpu", task=user.TASK)
+    assert out["task"] == user.TASK and out["obstacle_types"] == ["stairs", "tunnel"]
+    builtin = compare(num_envs=2, levels=2, steps=2, device="cpu", task="go2_traverse")
+    # the grid holds each type's boxes at each level: stairs 3 + tunnel 1 against the four built-in types' 1+1+1+2
+    assert out["grid_geoms_per_world"] - builtin["grid_geoms_per_world"] == 2 * (3 + 1) - 2 * (1 + 1 + 1 + 2)
