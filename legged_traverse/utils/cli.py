@@ -3,19 +3,19 @@
 from __future__ import annotations
 
 import argparse
-import ast
 import functools
 import importlib
 import importlib.util
 import os
-import random
 import sys
 
-import numpy as np
-import torch
-
-from legged_traverse.utils.config import set_dotted
 from legged_traverse.utils.declared_ranges import check_options, check_train_cfg
+from legged_traverse.utils.run_setup import (  # noqa: F401  (default_device, seed_everything: the scripts' names)
+    apply_settings,
+    default_device,
+    parse_setting,
+    seed_everything,
+)
 
 # Error classes of other packages that are the user's to fix, as "module:Class". They are looked up in sys.modules
 # when an error is caught, so this module imports neither package (an error of a module never imported cannot have
@@ -219,32 +219,6 @@ def policy_parser(description: str, task: str, num_envs: int) -> argparse.Argume
     return p
 
 
-def parse_setting(text: str) -> tuple[str, str, object]:
-    """``env.rewards.scales.x=1.0`` -> ("env", "rewards.scales.x", 1.0). The value is a Python literal or a string."""
-    key, sep, raw = text.partition("=")
-    target, dot, path = key.strip().partition(".")
-    if not sep or target not in ("env", "train") or not dot or not path:
-        raise ValueError(f"--set {text!r}: expected env.<path>=<value> or train.<path>=<value>")
-    try:
-        value = ast.literal_eval(raw.strip())
-    except (ValueError, SyntaxError):
-        value = raw.strip()
-    return target, path, value
-
-
-def default_device(requested: str | None) -> str:
-    """Return ``requested``, or ``cuda:0`` when torch sees a CUDA device and ``cpu`` otherwise.
-
-    Raises:
-        ValueError: A CUDA device is requested but torch sees none.
-    """
-    if requested:
-        if requested.startswith("cuda") and not torch.cuda.is_available():
-            raise ValueError(f"--device {requested}: torch sees no CUDA device on this machine; use --device cpu")
-        return requested
-    return "cuda:0" if torch.cuda.is_available() else "cpu"
-
-
 def apply_overrides(env_cfg, train_cfg, args) -> None:
     """Apply the CLI's values to fresh config instances (never to the registered classes).
 
@@ -281,18 +255,9 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
         r.load_run = args.load_run
     if given("checkpoint") is not None:
         r.checkpoint = args.checkpoint
-    for text in given("set") or []:
-        target, path, value = parse_setting(text)
-        set_dotted(env_cfg if target == "env" else train_cfg, path, value)
+    apply_settings(env_cfg, train_cfg, given("set") or [])
     check_options(args)
     check_train_cfg(train_cfg)
-
-
-def seed_everything(seed: int) -> None:
-    """Seed Python's, NumPy's and torch's random generators with ``seed``."""
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
 
 
 def one_line_errors(main):
