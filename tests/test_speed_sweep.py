@@ -9,19 +9,18 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.loading import episode_steps
+from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.speed import FAR_AHEAD_X, speed_sweep, sweep_cfgs
 from legged_traverse.registry import task_registry
 from legged_traverse.scripts import evaluate
-from legged_traverse.utils.cli import base_parser
 
 REPO = Path(__file__).resolve().parents[1]
 TEACHER = REPO / "resources" / "policies" / "go2_traverse_teacher"
 
 
 def sweep_env(speeds: list[float], num_envs: int, episode_s: float, settle_s: float):
-    args = base_parser("test").parse_args(["--task", "go2_traverse", "--num_envs", str(num_envs), "--device", "cpu"])
-    args.speed, args.episode_s, args.settle_s = 0.8, episode_s, settle_s
-    env_cfg, _ = sweep_cfgs(args, speeds)
+    protocol = EvalProtocol(task="go2_traverse", num_envs=num_envs, device="cpu", speed=0.8, episode_s=episode_s)
+    env_cfg, _ = sweep_cfgs(protocol, speeds, settle_s)
     for name in ("friction", "added_mass", "com_displacement", "motor_strength"):  # nominal physics, seeded: under
         setattr(env_cfg.events, name, None)  # some draws the carried robot fell on its base, and the test with it
     torch.manual_seed(0)

@@ -12,9 +12,8 @@ import argparse
 import torch
 
 import legged_traverse
-from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED
-from legged_traverse.eval.obstacle_ranges import RANGES
 from legged_traverse.eval.policies import SHIPPED_TRAVERSE
+from legged_traverse.eval.protocol import EVAL_EPISODE_S, EVAL_SPEED, RANGES, EvalProtocol
 from legged_traverse.eval.report_files import Outputs
 from legged_traverse.utils.cli import add_logs_root_arg, add_run_args, default_device, new_parser
 from legged_traverse.utils.provenance import provenance, provenance_line
@@ -66,6 +65,14 @@ def finish_args(args: argparse.Namespace) -> argparse.Namespace:
     return args
 
 
+def analysis_protocol(args: argparse.Namespace) -> EvalProtocol:
+    """:func:`finish_args`, then the parsed ``args``' :class:`EvalProtocol` (each policy's task and run: per policy).
+
+    The analyses give it each policy with ``EvalProtocol.with_policy``.
+    """
+    return EvalProtocol.from_args(finish_args(args))
+
+
 def outputs(args: argparse.Namespace, script: str, argv: list[str] | None) -> Outputs:
     """The output folder of ``script`` (``--out_dir``, else a new one under logs/analysis/) with the run's provenance.
 
@@ -75,18 +82,20 @@ def outputs(args: argparse.Namespace, script: str, argv: list[str] | None) -> Ou
     return Outputs.for_run(args.out_dir, args.logs_root or legged_traverse.LOGS_DIR, script, record)
 
 
-def protocol_lines(args: argparse.Namespace, policies: str = "per policy", record: dict | None = None) -> list[str]:
+def protocol_lines(protocol: EvalProtocol, policies: str = "per policy", record: dict | None = None) -> list[str]:
     """Markdown lines stating the run's protocol, and whether it is the paper's (4096 robots on the GPU).
 
-    ``policies`` says whose robots they are (e.g. "of the student"); ``record``, the run's provenance, adds its line.
+    ``protocol`` has its device and env count resolved (:func:`analysis_protocol`). ``policies`` says whose robots
+    they are (e.g. "of the student"); ``record``, the run's provenance, adds its line.
     """
-    device = "CPU" if args.device == "cpu" else f"GPU ({args.device}: {torch.cuda.get_device_name(args.device)})"
+    p = protocol
+    device = "CPU" if p.device == "cpu" else f"GPU ({p.device}: {torch.cuda.get_device_name(p.device)})"
     lines = [
-        f"- {args.num_envs} robots {policies} on the {device}, seed {args.seed}, one {args.episode_s:g} s episode each "
-        f"at {args.speed:g} m/s, the {args.ranges} ranges of Table I"
+        f"- {p.num_envs} robots {policies} on the {device}, seed {p.seed}, one {p.episode_s:g} s episode each "
+        f"at {p.speed:g} m/s, the {p.ranges} ranges of Table I"
         + (", the same course for every policy." if policies == "per policy" else "."),
     ]
-    if args.num_envs < PAPER_NUM_ENVS or args.device == "cpu":
+    if p.num_envs < PAPER_NUM_ENVS or p.device == "cpu":
         lines.append(
             f"- The paper's protocol is {PAPER_NUM_ENVS} robots on the GPU (`--num_envs` defaults to it on CUDA): "
             "this run is smaller or on the CPU."

@@ -4,7 +4,8 @@ Per policy, obstacle type and link: precision, recall and F1 of ĉ_t (thresholde
 booked over every step still in its env's first episode.
 
 :func:`estimator_counts` rolls a policy out and books the counts; :func:`accuracy_rows` scores them
-(:mod:`~legged_traverse.eval.estimator_metrics`); ``write_csv``, ``markdown`` and ``plot`` write them out.
+(:mod:`~legged_traverse.eval.estimator_metrics`); :func:`policy_accuracy` does both for one policy under an
+:class:`EvalProtocol`; ``write_csv``, ``markdown`` and ``plot`` write them out.
 """
 
 from __future__ import annotations
@@ -13,7 +14,10 @@ import torch
 
 from legged_traverse.eval import report_files
 from legged_traverse.eval.estimator_metrics import add_counts, confusion_counts, scores
-from legged_traverse.eval.latent import collision_logits, first_episode_taps
+from legged_traverse.eval.latent import collision_logits, first_episode_taps, history_length, load_models
+from legged_traverse.eval.obstacle_ranges import ranges_cfgs
+from legged_traverse.eval.policies import PolicySpec
+from legged_traverse.eval.protocol import EvalProtocol
 
 ALL_TYPES = "all"  # the row over every obstacle type
 CSV_FIELDS = ("policy", "history_length", "obstacle", "link", "precision", "recall", "f1", "positives", "samples")
@@ -51,6 +55,18 @@ def estimator_counts(env, model, steps: int, threshold: float = 0.5) -> dict:
 
     first_episode_taps(env, model, steps, on_step)
     return {"counts": totals, "samples": samples}
+
+
+def policy_accuracy(protocol: EvalProtocol, spec: PolicySpec) -> tuple[list[dict], str]:
+    """The estimator's :func:`accuracy_rows` of one policy under ``protocol`` (its task and run are the policy's).
+
+    Returns:
+        (the rows, the checkpoint's path).
+    """
+    one = protocol.with_policy(spec)
+    env, actor, _, path, steps = load_models(one, *ranges_cfgs(one))
+    booked = estimator_counts(env, actor, steps)
+    return accuracy_rows(spec.name, history_length(spec.train_cfg), booked, list(env.link_names)), path
 
 
 def accuracy_rows(policy: str, history_length: int, booked: dict, link_names: list[str]) -> list[dict]:

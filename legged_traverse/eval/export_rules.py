@@ -14,14 +14,9 @@ import torch
 
 from legged_traverse.envs.events import EVENTS
 from legged_traverse.eval.analysis_args import CPU_NUM_ENVS, PAPER_NUM_ENVS
-from legged_traverse.eval.loading import (
-    EVAL_EPISODE_S,
-    EVAL_SPEED,
-    configure_for_play,
-    episode_steps,
-    evaluation_settings,
-)
+from legged_traverse.eval.loading import configure_for_play, episode_steps, evaluation_settings
 from legged_traverse.eval.obstacle_ranges import at_ranges
+from legged_traverse.eval.protocol import EVAL_EPISODE_S, EVAL_SPEED
 from legged_traverse.sim.scene import FLOOR_GEOM
 from legged_traverse.tasks.protocols import ObstacleTask
 from legged_traverse.terrain.obstacles import level_values

@@ -18,6 +18,7 @@ import torch
 
 from legged_traverse.eval.episodes import FirstEpisodes
 from legged_traverse.eval.loading import episode_steps, load_env_and_runner
+from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.rollout import policy_steps
 
 
@@ -60,8 +61,8 @@ def first_episode_taps(env, policy, steps: int, on_step: Callable) -> FirstEpiso
     return episodes
 
 
-def load_models(args, env_cfg, train_cfg):
-    """Make the env and load ``args``' checkpoint.
+def load_models(protocol: EvalProtocol, env_cfg, train_cfg):
+    """Make the env and load the protocol's checkpoint.
 
     The teacher is a distillation runner's (a student's checkpoint holds it); a teacher's own run has none. rsl-rl's
     loading prints go to stderr.
@@ -70,12 +71,12 @@ def load_models(args, env_cfg, train_cfg):
         (env, actor model, teacher model or None, checkpoint path, episode steps).
     """
     with contextlib.redirect_stdout(sys.stderr):
-        env, runner, path, device = load_env_and_runner(args, env_cfg, train_cfg)
+        env, runner, path, device = load_env_and_runner(protocol, env_cfg, train_cfg)
         actor = runner.get_inference_policy(device=device)
     teacher = getattr(runner.alg, "teacher", None)
     if teacher is not None:
         teacher.eval()
-    return env, actor, teacher, path, episode_steps(args.episode_s, env.policy_dt)
+    return env, actor, teacher, path, episode_steps(protocol.episode_s, env.policy_dt)
 
 
 def collision_logits(model, obs) -> torch.Tensor:

@@ -1,20 +1,25 @@
-"""Evaluation configs, and making an env with a trained policy loaded into it."""
+"""Evaluation configs, and making an env with a trained policy loaded into it, under an :class:`EvalProtocol`.
+
+Each function takes the protocol (:mod:`legged_traverse.eval.protocol`): the policy's task and run, the envs, seed,
+speed, episode, device and settings; play builds one from its arguments too.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import sys
+from typing import TYPE_CHECKING
 
 import legged_traverse
 from legged_traverse.registry import task_registry
 from legged_traverse.runner_factory import make_runner
 from legged_traverse.tasks.protocols import ObstacleTaskCfg
-from legged_traverse.utils.cli import apply_overrides, default_device, seed_everything
+from legged_traverse.utils.run_setup import default_device, seed_everything
 from legged_traverse.utils.runs import resolve_checkpoint
 from legged_traverse.utils.trained_physics import apply_trained_physics
 
-EVAL_SPEED = 0.8  # [m/s] the forward command of evaluate and Table II (heading 0, no sideways command)
-EVAL_EPISODE_S = 10.0  # [s] one episode per env (the paper's Table II: 10 s)
+if TYPE_CHECKING:
+    from legged_traverse.eval.protocol import EvalProtocol
 
 
 def configure_for_play(env_cfg) -> None:
@@ -23,23 +28,23 @@ def configure_for_play(env_cfg) -> None:
     env_cfg.events.push = None
 
 
-def evaluation_cfgs(args, configure=None):
-    """The task's configs for one deterministic episode per env at ``args.speed`` for ``args.episode_s``.
+def evaluation_cfgs(protocol: EvalProtocol, configure=None):
+    """The task's configs for one deterministic episode per env at ``protocol.speed`` for ``protocol.episode_s``.
 
     ``configure(env_cfg)``, when given, edits the obstacle settings after the evaluation defaults and before the
     env is made (e.g. one obstacle type at one value).
 
     Raises:
-        ValueError: a task without obstacles, an option outside its declared range (``--speed``, ``--episode_s``, ...,
-            checked by ``apply_overrides``), or an episode shorter than two policy steps.
+        ValueError: a task without obstacles, a value outside its declared range (``speed``, ``episode_s``, ...,
+            checked by ``EvalProtocol.apply``), or an episode shorter than two policy steps.
     """
-    env_cfg, train_cfg = task_registry.make_cfgs(args.task)
-    apply_overrides(env_cfg, train_cfg, args)
+    env_cfg, train_cfg = task_registry.make_cfgs(protocol.task_name())
+    protocol.apply(env_cfg, train_cfg)
     configure_for_play(env_cfg)
     if not isinstance(env_cfg, ObstacleTaskCfg):
-        raise ValueError(f"task {args.task!r} has no obstacles to evaluate")
-    check_episode_s(args.episode_s, env_cfg.sim.dt * env_cfg.control.decimation)
-    evaluation_settings(env_cfg, args.speed, args.episode_s)
+        raise ValueError(f"task {protocol.task!r} has no obstacles to evaluate")
+    check_episode_s(protocol.episode_s, env_cfg.sim.dt * env_cfg.control.decimation)
+    evaluation_settings(env_cfg, protocol.speed, protocol.episode_s)
     if configure is not None:
         configure(env_cfg)
     return env_cfg, train_cfg
@@ -72,41 +77,41 @@ def episode_steps(episode_s: float, policy_dt: float) -> int:
     return int(episode_s / policy_dt) - 1
 
 
-def checkpoint_path(args, train_cfg) -> str:
-    """The checkpoint that ``--load_run`` / ``--checkpoint`` name (default: the latest run's latest)."""
+def checkpoint_path(protocol: EvalProtocol, train_cfg) -> str:
+    """The checkpoint that the protocol's ``load_run`` / ``checkpoint`` name (default: the latest run's latest)."""
     r = train_cfg.runner
     return resolve_checkpoint(
-        logs_root(args),
+        logs_root(protocol),
         r.experiment_name,
         r.load_run if r.load_run is not None else -1,
         r.checkpoint if r.checkpoint is not None else -1,
     )
 
 
-def logs_root(args) -> str:
-    """``--logs_root``, else the repository's ``logs/``."""
-    return args.logs_root or legged_traverse.LOGS_DIR
+def logs_root(protocol: EvalProtocol) -> str:
+    """The protocol's ``logs_root``, else the repository's ``logs/``."""
+    return protocol.logs_root or legged_traverse.LOGS_DIR
 
 
-def load_env_and_runner(args, env_cfg, train_cfg):
+def load_env_and_runner(protocol: EvalProtocol, env_cfg, train_cfg):
     """Seed, make the env (with the physics the checkpoint was trained with) and a runner, and load the checkpoint.
 
     Returns:
         (env, runner, checkpoint path, device).
     """
-    device = default_device(args.device)
+    device = default_device(protocol.device)
     seed_everything(train_cfg.seed)
-    path = checkpoint_path(args, train_cfg)
-    for line in apply_trained_physics(env_cfg, path, getattr(args, "set", None)):
+    path = checkpoint_path(protocol, train_cfg)
+    for line in apply_trained_physics(env_cfg, path, list(protocol.settings)):
         print(line, file=sys.stderr)
-    env = task_registry.make_env(args.task, env_cfg, device=device, verbose=False)
-    runner = make_runner(env, train_cfg, log_dir=None, device=device, verbose=getattr(args, "verbose", False))
+    env = task_registry.make_env(protocol.task_name(), env_cfg, device=device, verbose=False)
+    runner = make_runner(env, train_cfg, log_dir=None, device=device, verbose=protocol.verbose)
     runner.load(path, map_location=device)
     return env, runner, path, device
 
 
-def load_env_and_policy(args, env_cfg, train_cfg):
-    """Make the env and load ``--load_run``'s checkpoint.
+def load_env_and_policy(protocol: EvalProtocol, env_cfg, train_cfg):
+    """Make the env and load the protocol's checkpoint.
 
     Whatever rsl-rl prints while loading goes to stderr, so stdout keeps only the caller's JSON.
 
@@ -114,6 +119,6 @@ def load_env_and_policy(args, env_cfg, train_cfg):
         (env, policy, checkpoint path, episode steps).
     """
     with contextlib.redirect_stdout(sys.stderr):
-        env, runner, path, device = load_env_and_runner(args, env_cfg, train_cfg)
+        env, runner, path, device = load_env_and_runner(protocol, env_cfg, train_cfg)
         policy = runner.get_inference_policy(device=device)
-    return env, policy, path, episode_steps(args.episode_s, env.policy_dt)
+    return env, policy, path, episode_steps(protocol.episode_s, env.policy_dt)

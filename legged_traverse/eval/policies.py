@@ -7,7 +7,6 @@ shipped one in ``resources/policies/`` (e.g. ``go2_traverse_teacher``). Its task
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 from dataclasses import dataclass
@@ -62,11 +61,6 @@ def resolve_policies(texts: list[str] | None) -> list[PolicySpec]:
     if twice:
         raise ValueError(f"--policies names {twice} more than once: give distinct run folders")
     return specs
-
-
-def policy_args(args: argparse.Namespace, spec: PolicySpec) -> argparse.Namespace:
-    """A copy of the CLI's ``args`` that evaluates ``spec``: its task, its run folder, its latest checkpoint."""
-    return argparse.Namespace(**{**vars(args), "task": spec.task, "load_run": spec.run_dir, "checkpoint": None})
 
 
 def _read_json(path: str, required: bool = False) -> dict:

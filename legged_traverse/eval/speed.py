@@ -12,7 +12,8 @@ from __future__ import annotations
 import torch
 
 from legged_traverse.eval.episodes import FirstEpisodes
-from legged_traverse.eval.loading import evaluation_cfgs
+from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.utils.declared_ranges import RANGES
 
@@ -41,18 +42,42 @@ def open_ground(env_cfg) -> None:
     env_cfg.commands.ranges.heading = [0.0, 0.0]
 
 
-def sweep_cfgs(args, speeds: list[float]):
-    """The configs of a sweep over ``speeds`` (envs split over them) for ``args.episode_s``, settling ``args.settle_s``.
+def sweep_cfgs(protocol: EvalProtocol, speeds: list[float], settle_s: float):
+    """The configs of a sweep over ``speeds`` (envs split over them) for ``protocol.episode_s``, settling ``settle_s``.
 
     Raises:
         ValueError: fewer envs than speeds, or a settle time outside [0, episode_s).
     """
-    env_cfg, train_cfg = evaluation_cfgs(args, open_ground)
+    env_cfg, train_cfg = evaluation_cfgs(protocol, open_ground)
     if env_cfg.env.num_envs < len(speeds):
         raise ValueError(f"--num_envs {env_cfg.env.num_envs} is fewer than the {len(speeds)} speeds to sweep")
-    if not 0.0 <= args.settle_s < args.episode_s:
-        raise ValueError(f"--settle_s must be in [0, --episode_s) = [0, {args.episode_s}), got {args.settle_s}")
+    if not 0.0 <= settle_s < protocol.episode_s:
+        raise ValueError(f"--settle_s must be in [0, --episode_s) = [0, {protocol.episode_s}), got {settle_s}")
     return env_cfg, train_cfg
+
+
+def evaluate_speed_sweep(
+    protocol: EvalProtocol, speeds: list[float] | tuple[float, ...] = DEFAULT_SPEEDS, settle_s: float = 2.0
+) -> dict:
+    """Load the protocol's policy and sweep ``speeds`` on open ground, measuring after ``settle_s`` seconds.
+
+    The protocol's ``speed`` and ``ranges`` play no part (each env holds its own command; there is no obstacle).
+
+    Returns:
+        ``checkpoint``, ``num_envs``, ``episode_s``, ``settle_s``, ``seed`` and :func:`speed_sweep`'s ``sweep`` and
+        ``max_abs_error``.
+    """
+    speeds = list(speeds)
+    env_cfg, train_cfg = sweep_cfgs(protocol, speeds, settle_s)
+    env, policy, path, steps = load_env_and_policy(protocol, env_cfg, train_cfg)
+    return {
+        "checkpoint": path,
+        "num_envs": env.num_envs,
+        "episode_s": protocol.episode_s,
+        "settle_s": settle_s,
+        "seed": train_cfg.seed,
+        **speed_sweep(env, policy, steps, speeds, settle_steps=round(settle_s / env.policy_dt)),
+    }
 
 
 def hold_commands(env, speeds: list[float]) -> torch.Tensor:

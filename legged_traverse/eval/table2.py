@@ -11,6 +11,9 @@ paper's number stands beside the types the paper has.
 from __future__ import annotations
 
 from legged_traverse.eval import report_files
+from legged_traverse.eval.obstacle_ranges import evaluate_success_on_env
+from legged_traverse.eval.policies import PolicySpec, resolve_policies
+from legged_traverse.eval.protocol import EvalProtocol
 
 METRICS = ("success_rate", "mean_displacement")
 METRIC_TITLES = {"success_rate": "success rate", "mean_displacement": "mean displacement"}
@@ -41,6 +44,22 @@ PAPER_ROW_OF_TASK = {
     "go2_traverse_student_wo_ho": "Ours w/o H.O",
     "go2_traverse_baseline": "Baseline",
 }
+
+
+def policy_result(protocol: EvalProtocol, spec: PolicySpec) -> dict:
+    """One policy's Table II result under ``protocol`` (its task and run are the policy's).
+
+    Returns:
+        ``name``, ``task``, ``course`` (:func:`~legged_traverse.eval.obstacle_ranges.course_fingerprint`) and
+        ``evaluate_success``'s result.
+    """
+    result, _, course = evaluate_success_on_env(protocol.with_policy(spec))
+    return {"name": spec.name, "task": spec.task, "course": course, **result}
+
+
+def evaluate_policies(protocol: EvalProtocol, policies: list[str] | None = None) -> list[dict]:
+    """:func:`policy_result` of every policy (run folders or shipped names; default: the shipped teacher, student)."""
+    return [policy_result(protocol, spec) for spec in resolve_policies(policies)]
 
 
 def paper_value(paper_row: str | None, metric: str, obstacle: str) -> float | None:

@@ -14,7 +14,26 @@ import numpy as np
 import torch
 
 from legged_traverse.eval import report_files
-from legged_traverse.eval.latent import domain_latent, first_episode_taps, imagined_latent
+from legged_traverse.eval.latent import domain_latent, first_episode_taps, imagined_latent, load_models
+from legged_traverse.eval.obstacle_ranges import ranges_cfgs
+from legged_traverse.eval.policies import PolicySpec
+from legged_traverse.eval.protocol import EvalProtocol
+
+
+def student_latents(protocol: EvalProtocol, spec: PolicySpec, near_only: bool = True) -> tuple[dict, list[str]]:
+    """:func:`collect_latents` of the student ``spec`` under ``protocol`` (its task and run are the student's).
+
+    Returns:
+        (the latents, the course's obstacle type names, which ``latents["obstacle"]`` indexes).
+
+    Raises:
+        ValueError: a policy whose checkpoint holds no teacher (no student).
+    """
+    one = protocol.with_policy(spec)
+    env, student, teacher, _, steps = load_models(one, *ranges_cfgs(one))
+    if teacher is None:
+        raise ValueError(f"policy {spec.name!r} is no student: its checkpoint holds no teacher")
+    return collect_latents(env, student, teacher, steps, near_only), list(env.course.names)
 
 
 def collect_latents(env, student, teacher, steps: int, near_only: bool = True) -> dict:

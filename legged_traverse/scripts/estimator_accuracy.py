@@ -14,10 +14,8 @@ import os
 
 import legged_traverse
 from legged_traverse.eval import estimator_accuracy as accuracy
-from legged_traverse.eval.analysis_args import analysis_parser, finish_args, outputs, protocol_lines
-from legged_traverse.eval.latent import history_length, load_models
-from legged_traverse.eval.obstacle_ranges import ranges_cfgs
-from legged_traverse.eval.policies import policy_args, resolve_policies
+from legged_traverse.eval.analysis_args import analysis_parser, analysis_protocol, outputs, protocol_lines
+from legged_traverse.eval.policies import resolve_policies
 from legged_traverse.utils.cli import one_line_errors
 
 DEFAULT_POLICIES = ("go2_traverse_teacher",)
@@ -33,19 +31,18 @@ def build_parser():
 @one_line_errors
 def main(argv: list[str] | None = None) -> list[dict]:
     """Score each policy's collision estimator and write the markdown, CSV and figure; returns the CSV rows."""
-    args = finish_args(build_parser().parse_args(argv))
+    args = build_parser().parse_args(argv)
+    protocol = analysis_protocol(args)
     out = outputs(args, "estimator_accuracy", argv)
     rows, checkpoints = [], []
     for spec in resolve_policies(args.policies):
-        one = policy_args(args, spec)
-        env, actor, _, path, steps = load_models(one, *ranges_cfgs(one))
-        booked = accuracy.estimator_counts(env, actor, steps)
-        rows += accuracy.accuracy_rows(spec.name, history_length(spec.train_cfg), booked, list(env.link_names))
+        policy_rows, path = accuracy.policy_accuracy(protocol, spec)
+        rows += policy_rows
         checkpoints.append(f"- {spec.name}: `{os.path.relpath(path, legged_traverse.ROOT_DIR)}`")
     with open(out.path("estimator_accuracy.md"), "w") as f:
-        f.write(accuracy.markdown(rows, protocol_lines(args, record=out.record) + checkpoints))
+        f.write(accuracy.markdown(rows, protocol_lines(protocol, record=out.record) + checkpoints))
     accuracy.write_csv(rows, out.path("estimator_accuracy.csv"))
-    accuracy.plot(rows, out.path("estimator_accuracy.png"), title=protocol_lines(args)[0][2:], record=out.record)
+    accuracy.plot(rows, out.path("estimator_accuracy.png"), title=protocol_lines(protocol)[0][2:], record=out.record)
     out.finish()
     return rows
 

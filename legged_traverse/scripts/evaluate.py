@@ -24,9 +24,9 @@ import json
 import os
 
 import legged_traverse.tasks  # noqa: F401
-from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED, load_env_and_policy
 from legged_traverse.eval.obstacle_ranges import evaluate_success
-from legged_traverse.eval.speed import DEFAULT_SPEEDS, parse_speeds, speed_sweep, sweep_cfgs
+from legged_traverse.eval.protocol import EVAL_EPISODE_S, EVAL_SPEED, EvalProtocol
+from legged_traverse.eval.speed import DEFAULT_SPEEDS, evaluate_speed_sweep, parse_speeds
 from legged_traverse.utils.cli import default_device, one_line_errors, policy_parser
 from legged_traverse.utils.provenance import provenance
 
@@ -42,7 +42,7 @@ def made_by(args, checkpoint: str, seed: int) -> dict:
 
 def evaluate(args) -> dict:
     """Success rate per obstacle type at ``args.ranges``; prints one JSON line and returns the result."""
-    result = evaluate_success(args)
+    result = evaluate_success(EvalProtocol.from_args(args))
     result = {**made_by(args, result["checkpoint"], result["seed"]), **result}
     print(json.dumps(result))
     return result
@@ -51,16 +51,8 @@ def evaluate(args) -> dict:
 def sweep(args) -> dict:
     """``--speed_sweep``: commanded against achieved forward speed on open ground; prints one JSON line."""
     speeds = parse_speeds(args.speeds) if args.speeds is not None else list(DEFAULT_SPEEDS)
-    env_cfg, train_cfg = sweep_cfgs(args, speeds)
-    env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
-    result = {
-        **made_by(args, path, train_cfg.seed),
-        "checkpoint": path,
-        "num_envs": env.num_envs,
-        "episode_s": args.episode_s,
-        "settle_s": args.settle_s,
-        **speed_sweep(env, policy, steps, speeds, settle_steps=round(args.settle_s / env.policy_dt)),
-    }
+    result = evaluate_speed_sweep(EvalProtocol.from_args(args), speeds, args.settle_s)
+    result = {**made_by(args, result["checkpoint"], result["seed"]), **result}  # seed: in made_by's place
     print(json.dumps(result))
     return result
 

@@ -15,6 +15,7 @@ import os
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.export import onnx_module, policy_metadata
 from legged_traverse.eval.loading import configure_for_play, load_env_and_runner, logs_root
+from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.rollout import rollout
 from legged_traverse.registry import task_registry
 from legged_traverse.utils.cli import apply_overrides, one_line_errors, policy_parser
@@ -39,11 +40,12 @@ def play(args) -> dict:
         args.num_envs = PLAY_NUM_ENVS
     apply_overrides(env_cfg, train_cfg, args)
     configure_for_play(env_cfg)
-    env, runner, path, device = load_env_and_runner(args, env_cfg, train_cfg)
+    protocol = EvalProtocol.from_args(args)  # the run, device and settings to load with
+    env, runner, path, device = load_env_and_runner(protocol, env_cfg, train_cfg)
     print(f"loaded {path}")
     policy = runner.get_inference_policy(device=device)
 
-    export_dir = os.path.join(logs_root(args), train_cfg.runner.experiment_name, "exported")
+    export_dir = os.path.join(logs_root(protocol), train_cfg.runner.experiment_name, "exported")
     with quiet_export():  # torch's known-harmless export warnings, each named with its reason there
         runner.export_policy_to_jit(export_dir, "policy.pt")
         runner.export_policy_to_onnx(export_dir, "policy.onnx")

@@ -17,9 +17,8 @@ import sys
 
 import legged_traverse
 from legged_traverse.eval import table2
-from legged_traverse.eval.analysis_args import analysis_parser, finish_args, outputs, protocol_lines
-from legged_traverse.eval.obstacle_ranges import evaluate_success_on_env
-from legged_traverse.eval.policies import policy_args, resolve_policies
+from legged_traverse.eval.analysis_args import analysis_parser, analysis_protocol, outputs, protocol_lines
+from legged_traverse.eval.policies import resolve_policies
 from legged_traverse.utils.cli import one_line_errors
 
 
@@ -31,26 +30,26 @@ def build_parser():
 @one_line_errors
 def main(argv: list[str] | None = None) -> list[dict]:
     """Evaluate every policy on one course and write Table II; returns each policy's result."""
-    args = finish_args(build_parser().parse_args(argv))
+    args = build_parser().parse_args(argv)
+    protocol = analysis_protocol(args)
     out = outputs(args, "table2", argv)
     results, courses = [], {}
     for spec in resolve_policies(args.policies):
-        result, _, course = evaluate_success_on_env(policy_args(args, spec))
-        result = {"name": spec.name, "task": spec.task, "course": course, **result}
+        result = table2.policy_result(protocol, spec)
         print(json.dumps(result))
         results.append(result)
-        courses[spec.name] = course
+        courses[spec.name] = result["course"]
     if len(set(courses.values())) > 1:
         print(f"warning: the policies saw different courses: {courses}", file=sys.stderr)
     rows = table2.table_rows(results)
-    header = protocol_lines(args, record=out.record) + [
+    header = protocol_lines(protocol, record=out.record) + [
         f"- Course fingerprint per policy (type and level of every robot): {courses}.",
         *(f"- {r['name']}: `{os.path.relpath(r['checkpoint'], legged_traverse.ROOT_DIR)}`" for r in results),
     ]
     with open(out.path("table2.md"), "w") as f:
         f.write(table2.markdown(rows, header))
     table2.write_csv(rows, out.path("table2.csv"))
-    table2.plot(rows, out.path("table2.png"), title=protocol_lines(args)[0][2:], record=out.record)
+    table2.plot(rows, out.path("table2.png"), title=protocol_lines(protocol)[0][2:], record=out.record)
     out.finish()
     return results
 

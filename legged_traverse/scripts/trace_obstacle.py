@@ -23,11 +23,13 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.episodes import FirstEpisodes
-from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED, evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
+from legged_traverse.eval.protocol import EVAL_EPISODE_S, EVAL_SPEED, EvalProtocol
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.terrain.course import make_obstacles
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
 from legged_traverse.utils.cli import one_line_errors, policy_parser
+from legged_traverse.utils.declared_ranges import check_options
 from legged_traverse.utils.math import roll_from_gravity
 
 
@@ -117,9 +119,11 @@ def build_parser():
 @one_line_errors
 def main(argv: list[str] | None = None) -> None:
     """Parse ``argv`` (default: ``sys.argv``), trace the policy at the obstacle and print the JSON lines."""
-    args = build_parser().parse_args(argv)  # --every_s, --speed, ...: held to their ranges by evaluation_cfgs
-    env_cfg, train_cfg = evaluation_cfgs(args, one_obstacle(args.obstacle, args.value))
-    env, policy, path, steps = load_env_and_policy(args, env_cfg, train_cfg)
+    args = build_parser().parse_args(argv)
+    protocol = EvalProtocol.from_args(args)  # --speed, --episode_s, ...: held to their ranges by evaluation_cfgs
+    env_cfg, train_cfg = evaluation_cfgs(protocol, one_obstacle(args.obstacle, args.value))
+    check_options(args)  # and trace_obstacle's own, --every_s
+    env, policy, path, steps = load_env_and_policy(protocol, env_cfg, train_cfg)
     out = trace(env, policy, steps, every=max(1, round(args.every_s / env.policy_dt)))
     header = {"checkpoint": path, "obstacle": args.obstacle, "value": args.value, "speed": args.speed}
     print(json.dumps({**header, **placement(env)}))

@@ -11,10 +11,8 @@ its provenance. Only states whose collision domain holds some obstacle are embed
 from __future__ import annotations
 
 from legged_traverse.eval import tsne
-from legged_traverse.eval.analysis_args import analysis_parser, finish_args, outputs, protocol_lines
-from legged_traverse.eval.latent import load_models
-from legged_traverse.eval.obstacle_ranges import ranges_cfgs
-from legged_traverse.eval.policies import policy_args, resolve_policy
+from legged_traverse.eval.analysis_args import analysis_parser, analysis_protocol, outputs, protocol_lines
+from legged_traverse.eval.policies import resolve_policy
 from legged_traverse.utils.cli import one_line_errors
 
 
@@ -36,25 +34,21 @@ def main(argv: list[str] | None = None) -> str:
     Raises:
         ValueError: ``--max_points`` below 5, or a policy that is no student.
     """
-    args = finish_args(build_parser().parse_args(argv))
+    args = build_parser().parse_args(argv)
+    protocol = analysis_protocol(args)
     if args.max_points < 5:
         raise ValueError(f"--max_points must be at least 5, got {args.max_points}")
     spec = resolve_policy(args.policy)
-    one = policy_args(args, spec)
-    env, student, teacher, path, steps = load_models(one, *ranges_cfgs(one))
-    if teacher is None:
-        raise ValueError(f"policy {args.policy!r} is no student: its checkpoint holds no teacher")
-    latents = tsne.subsample(
-        tsne.collect_latents(env, student, teacher, steps, not args.all_states), args.max_points, args.seed
-    )
+    collected, obstacle_names = tsne.student_latents(protocol, spec, near_only=not args.all_states)
+    latents = tsne.subsample(collected, args.max_points, args.seed)
     panels = [
         ("student: imagined latent p̂_t", tsne.embed(latents["imagined"], args.seed)),
         ("teacher: collision-domain latent p_t", tsne.embed(latents["teacher"], args.seed)),
     ]
     out = outputs(args, "tsne_latent", argv)
     path = out.path("tsne_latent.png")
-    title = f"{spec.name}, {len(latents['obstacle'])} states. " + protocol_lines(args, "of the student")[0][2:]
-    tsne.plot(panels, latents["obstacle"], list(env.course.names), path, title=title, record=out.record)
+    title = f"{spec.name}, {len(latents['obstacle'])} states. " + protocol_lines(protocol, "of the student")[0][2:]
+    tsne.plot(panels, latents["obstacle"], obstacle_names, path, title=title, record=out.record)
     out.finish()
     print(path)
     return path
