@@ -1,7 +1,6 @@
 """legged_traverse: legged_gym-style RL for legged robots on MuJoCo-Warp."""
 
-import os
+from legged_traverse.paths import LOGS_DIR, ROOT_DIR
 
-ROOT_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LOGS_DIR = os.path.join(ROOT_DIR, "logs")
+__all__ = ["LOGS_DIR", "ROOT_DIR"]
 __version__ = "0.1.0"

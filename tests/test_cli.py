@@ -24,6 +24,7 @@ from legged_traverse.registry import task_registry
 from legged_traverse.runner_factory import make_runner
 from legged_traverse.sim.warp_init import CPU_NOTE
 from legged_traverse.utils.cli import USER_ERROR_CLASSES, one_line_errors
+from legged_traverse.utils.config import set_dotted
 from legged_traverse.utils.runs import checkpoints, list_runs
 from rsl_ext.runners.on_policy_runner import CheckpointError
 
@@ -140,8 +141,10 @@ def test_train_writes_run_dir(trained):
     assert env_cfg["task"] == TASK and env_cfg["env"]["num_envs"] == 4
     train_cfg = json.loads((run / "train_cfg.json").read_text())
     assert train_cfg["runner"]["max_iterations"] == 2 and train_cfg["runner"]["run_name"] == "ci"
-    # --set reached the run and its saved configs
-    assert env_cfg["rewards"]["scales"]["feet_air_time"] == 2.5
+    # --set reached the run and its saved configs; the old key is set at its place of today, with one note
+    assert env_cfg["rewards"]["feet_air_time"]["weight"] == 2.5 and "scales" not in env_cfg["rewards"]
+    notes = [ln for ln in trained.proc.stderr.splitlines() if ln.startswith("note: env.rewards.scales")]
+    assert notes == ["note: env.rewards.scales.feet_air_time is now env.rewards.feet_air_time.weight"], notes
     assert train_cfg["algorithm"]["entropy_coef"] == 0.003
 
     ckpt = torch.load(run / "model_2.pt", weights_only=False, map_location="cpu")
@@ -183,13 +186,13 @@ def test_resume_starts_from_loaded_iteration(trained, resumed):
     assert ckpt["iter"] == 3
     assert checkpoints(str(trained.run_dir)) == [2]  # the resumed-from run is left alone
     # the run was trained with another --set: its episodes are not continued, and one line says why
-    assert "the env's episodes (the env config differs from the run's (rewards.scales.feet_air_time" in out, out
+    assert "the env's episodes (the env config differs from the run's (rewards.feet_air_time.weight" in out, out
 
 
 def test_resume_without_the_runs_set_says_what_differs(resumed):
     # The trained run had --set feet_air_time=2.5 and entropy_coef=0.003; the resume gave neither.
     notes = [ln for ln in resumed.proc.stdout.splitlines() if ln.startswith("note: resuming with a setting")]
-    assert any("rewards.scales.feet_air_time: 2.5 -> 1.0" in ln for ln in notes), notes
+    assert any("rewards.feet_air_time.weight: 2.5 -> 1.0" in ln for ln in notes), notes
     assert any("algorithm.entropy_coef: 0.003 -> 0.01" in ln for ln in notes), notes
     assert len(notes) == 2, notes  # num_envs, run names and max_iterations may differ without a note
 
@@ -303,12 +306,12 @@ def _small_env():
 
 def test_unknown_reward_name_is_keyerror():
     env_cfg, _ = task_registry.make_cfgs(TASK)
-    env_cfg.rewards.scales.bogus = 1.0
+    set_dotted(env_cfg, "rewards.bogus.weight", 1.0)  # a term's group may be added: the registry checks the name
     env_cfg.env.num_envs = 2
     with pytest.raises(KeyError, match="bogus"):
         task_registry.make_env(TASK, env_cfg, device="cpu", verbose=False)
     # the edit stayed on this instance: a fresh config of the task does not know "bogus"
-    assert not hasattr(task_registry.make_cfgs(TASK)[0].rewards.scales, "bogus")
+    assert not hasattr(task_registry.make_cfgs(TASK)[0].rewards, "bogus")
 
 
 @pytest.mark.parametrize("part", ["actor", "critic"])

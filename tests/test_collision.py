@@ -92,7 +92,7 @@ def test_broadphase_sees_per_world_slot_geometry():
 def traverse_env(n: int = 1):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     for name in ("friction", "added_mass", "com_displacement", "motor_strength", "push"):
         setattr(cfg.events, name, None)  # nominal physics, no pushes
     cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]

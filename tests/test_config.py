@@ -28,7 +28,7 @@ def _make_cfgs() -> tuple[type, type]:
         class rewards:
             soft_limit = 0.9
 
-            class scales:
+            class weights:
                 tracking_lin_vel = 1.0
                 torques = -1e-5
 
@@ -59,7 +59,7 @@ def _make_cfgs() -> tuple[type, type]:
         seed = 2
 
         class rewards(Base.rewards):
-            class scales(Base.rewards.scales):
+            class weights(Base.rewards.weights):
                 torques = -2e-4
                 feet_air_time = 1.0
 
@@ -72,7 +72,7 @@ def test_class_to_dict_nested() -> None:
     assert d == {
         "seed": 1,
         "env": {"num_envs": 4096, "obs_dims": [48, 187]},
-        "rewards": {"soft_limit": 0.9, "scales": {"tracking_lin_vel": 1.0, "torques": -1e-5}},
+        "rewards": {"soft_limit": 0.9, "weights": {"tracking_lin_vel": 1.0, "torques": -1e-5}},
         "control": {"stiffness": {"hip": 20.0, "knee": 25.0}},
         "terrain": {
             "flat": {"friction": 1.0},
@@ -90,7 +90,7 @@ def test_class_to_dict_inheritance_and_instances() -> None:
     assert d["seed"] == 2
     assert d["rewards"] == {
         "soft_limit": 0.9,
-        "scales": {"tracking_lin_vel": 1.0, "torques": -2e-4, "feet_air_time": 1.0},
+        "weights": {"tracking_lin_vel": 1.0, "torques": -2e-4, "feet_air_time": 1.0},
     }
     assert d["env"]["num_envs"] == 4096
     cfg = instantiate(Child)
@@ -134,13 +134,13 @@ def test_instantiate_no_leakage_between_instances_and_class() -> None:
     Base, _ = _make_cfgs()
     a = instantiate(Base)
     b = instantiate(Base)
-    assert a.rewards is not b.rewards and a.rewards.scales is not b.rewards.scales
-    a.rewards.scales.tracking_lin_vel = 5.0
+    assert a.rewards is not b.rewards and a.rewards.weights is not b.rewards.weights
+    a.rewards.weights.tracking_lin_vel = 5.0
     a.env.obs_dims.append(1)
     a.control.stiffness["hip"] = 0.0
     a.terrain.kinds[0].friction = 0.1
-    assert b.rewards.scales.tracking_lin_vel == 1.0
-    assert Base.rewards.scales.tracking_lin_vel == 1.0
+    assert b.rewards.weights.tracking_lin_vel == 1.0
+    assert Base.rewards.weights.tracking_lin_vel == 1.0
     assert b.env.obs_dims == [48, 187] and Base.env.obs_dims == [48, 187]
     assert b.control.stiffness["hip"] == 20.0 and Base.control.stiffness["hip"] == 20.0
     assert b.terrain.kinds[0].friction == 1.0 and Base.terrain.flat.friction == 1.0
@@ -148,9 +148,9 @@ def test_instantiate_no_leakage_between_instances_and_class() -> None:
     assert (
         isinstance(a, Base)
         and isinstance(a.rewards, Base.rewards)
-        and isinstance(a.rewards.scales, Base.rewards.scales)
+        and isinstance(a.rewards.weights, Base.rewards.weights)
     )
-    assert "rewards" in vars(a) and "scales" in vars(a.rewards)
+    assert "rewards" in vars(a) and "weights" in vars(a.rewards)
     # Methods and properties keep working; private attributes stay reachable through the class.
     assert a.helper() == 3 and a.derived == 4 and a.static_helper() == 5 and a._private == "hidden"
 
@@ -160,15 +160,15 @@ def test_instantiate_subclass_override_keeps_inherited_fields() -> None:
     c = instantiate(Child)
     assert c.seed == 2
     assert c.rewards.soft_limit == 0.9
-    assert c.rewards.scales.tracking_lin_vel == 1.0
-    assert c.rewards.scales.torques == -2e-4
-    assert c.rewards.scales.feet_air_time == 1.0
+    assert c.rewards.weights.tracking_lin_vel == 1.0
+    assert c.rewards.weights.torques == -2e-4
+    assert c.rewards.weights.feet_air_time == 1.0
     assert c.env.num_envs == 4096
-    c.rewards.scales.tracking_lin_vel = 7.0
+    c.rewards.weights.tracking_lin_vel = 7.0
     c.env.num_envs = 1
-    assert Base.rewards.scales.tracking_lin_vel == 1.0 and Child.rewards.scales.tracking_lin_vel == 1.0
+    assert Base.rewards.weights.tracking_lin_vel == 1.0 and Child.rewards.weights.tracking_lin_vel == 1.0
     assert Base.env.num_envs == 4096
-    assert instantiate(Base).rewards.scales.torques == -1e-5
+    assert instantiate(Base).rewards.weights.torques == -1e-5
 
 
 def test_instantiate_tensors_are_copied() -> None:
@@ -195,26 +195,33 @@ def test_instantiate_from_instance_copies() -> None:
 def test_set_dotted_sets_one_setting_of_an_instance_only() -> None:
     Base, _ = _make_cfgs()
     c = instantiate(Base)
-    set_dotted(c, "rewards.scales.torques", -2)  # an int may replace a float
+    set_dotted(c, "rewards.weights.torques", -2)  # an int may replace a float
     set_dotted(c, "env.obs_dims", [1, 2])
-    assert c.rewards.scales.torques == -2 and c.env.obs_dims == [1, 2]
-    assert Base.rewards.scales.torques == -1e-5 and Base.env.obs_dims == [48, 187]
+    assert c.rewards.weights.torques == -2 and c.env.obs_dims == [1, 2]
+    assert Base.rewards.weights.torques == -1e-5 and Base.env.obs_dims == [48, 187]
 
 
-def test_set_dotted_adds_a_reward_scale_but_no_other_setting() -> None:
+def test_set_dotted_adds_a_term_or_a_setting_of_a_term_but_no_other_setting() -> None:
     c = instantiate(_make_cfgs()[0])
-    set_dotted(c, "rewards.scales.feet_air_time", 1.0)
-    assert class_to_dict(c)["rewards"]["scales"]["feet_air_time"] == 1.0
+    set_dotted(c, "rewards.feet_air_time.weight", 1.0)  # a term's group is open: the registry checks its names
+    set_dotted(c, "rewards.weights.new_setting", 2.0)
+    assert class_to_dict(c)["rewards"]["feet_air_time"] == {"weight": 1.0}
+    assert class_to_dict(c)["rewards"]["weights"]["new_setting"] == 2.0
+    set_dotted(c, "rewards.weights", None)  # a term's group may be turned off, and on again by a setting
+    set_dotted(c, "rewards.weights.torques", -1.0)
+    assert class_to_dict(c)["rewards"]["weights"] == {"torques": -1.0}
     with pytest.raises(KeyError, match=r"unknown config key 'env.num_env' \(did you mean: env.num_envs\?\)"):
         set_dotted(c, "env.num_env", 8)
     with pytest.raises(KeyError, match="'reward'"):
-        set_dotted(c, "reward.scales.x", 1.0)
+        set_dotted(c, "reward.weights.x", 1.0)
+    with pytest.raises(KeyError, match="'env.new'"):
+        set_dotted(c, "env.new", 1.0)  # a group that is no term's: closed
 
 
 @pytest.mark.parametrize(
     "path, value, message",
     [
-        ("rewards.scales", 1.0, "is a group"),
+        ("rewards.weights", 1.0, "is a group"),
         ("env.num_envs.x", 1, "is a setting, not a group"),
         ("env.num_envs", "many", "holds a int"),
         ("seed", True, "holds a int"),
@@ -228,11 +235,20 @@ def test_set_dotted_rejects_groups_and_wrong_types(path, value, message) -> None
 
 
 def test_differences_lists_changed_added_and_missing_settings_of_the_groups_only() -> None:
-    saved = {"rewards": {"scales": {"a": 1.0, "b": [1, 2], "gone": 3.0}}, "env": {"num_envs": 8}}
-    now = {"rewards": {"scales": {"a": 2.0, "b": (1, 2), "new": 0.5}}, "env": {"num_envs": 4096}}
+    saved = {"rewards": {"a": {"weight": 1.0}, "b": {"weight": 1.0, "range": [1, 2]}, "gone": {"weight": 3.0}}}
+    now = {"rewards": {"a": {"weight": 2.0}, "b": {"weight": 1.0, "range": (1, 2)}, "new": {"weight": 0.5}}}
+    saved["env"], now["env"] = {"num_envs": 8}, {"num_envs": 4096}
     assert differences(saved, now, ("rewards",)) == [
-        "rewards.scales.a: 1.0 -> 2.0",
-        "rewards.scales.gone: 3.0 -> (none)",
-        "rewards.scales.new: (none) -> 0.5",
+        "rewards.a.weight: 1.0 -> 2.0",
+        "rewards.gone.weight: 3.0 -> (none)",
+        "rewards.new.weight: (none) -> 0.5",
     ]  # a tuple equals the list it was saved as; env is not compared
     assert differences(saved, saved, ("rewards", "env")) == []
+
+
+def test_differences_leave_out_a_term_that_is_off_on_both_sides() -> None:
+    saved = {"rewards": {"a": {"weight": 0.0, "sigma": 1.0}, "b": {"sigma": 2.0}}, "events": {"push": None}}
+    now = {"rewards": {"a": {"weight": -0.0, "sigma": 5.0}}, "events": {}}
+    assert differences(saved, now, ("rewards", "events")) == []  # off: a weight of 0, no weight, None or absent
+    now["rewards"]["a"]["weight"] = 1.0
+    assert differences(saved, now, ("rewards",)) == ["rewards.a.sigma: 1.0 -> 5.0", "rewards.a.weight: 0.0 -> 1.0"]

@@ -69,14 +69,15 @@ def build_world(meta: dict, boxes: list):
     for center, half in boxes:  # scene.box_format: [[cx, cy, cz], [hx, hy, hz]], world frame
         add_geom(spec.worldbody, mujoco.mjtGeom.mjGEOM_BOX, scene["obstacle_box"], center, half)
     m = spec.compile()
-    kp, kd, law = meta["kp"], meta["kd"], meta["pd_law"]
-    m.actuator_gainprm[:, 0] = kp
-    m.actuator_biasprm[:, :3] = [0.0, -kp, -kd]
-    m.actuator_ctrllimited[:] = law["clamp_targets_to_joint_range"]
-    m.actuator_forcelimited[:] = True
-    m.actuator_forcerange[:] = np.stack([-np.asarray(law["torque_limits"]), law["torque_limits"]], axis=1)
     joints = [m.joint(name).id for name in meta["joint_names"]]
     actuators = [list(m.actuator_trnid[:, 0]).index(j) for j in joints]  # ctrl index of each policy joint
+    kp, kd, law = np.asarray(meta["kp"]), np.asarray(meta["kd"]), meta["pd_law"]  # per joint, joint_names order
+    m.actuator_gainprm[actuators, 0] = kp
+    m.actuator_biasprm[actuators, :3] = np.stack([np.zeros_like(kp), -kp, -kd], axis=1)
+    m.actuator_ctrllimited[:] = law["clamp_targets_to_joint_range"]
+    m.actuator_forcelimited[:] = True
+    limits = np.asarray(law["torque_limits"])
+    m.actuator_forcerange[actuators] = np.stack([-limits, limits], axis=1)
     fall = meta["episode"]["fall"]["floor_contact"]
     fall_geoms = {m.geom(name).id for name in fall["geoms"]}
     return m, m.jnt_qposadr[joints], m.jnt_dofadr[joints], actuators, fall_geoms, floor.id
@@ -137,8 +138,12 @@ def deploy_episode(export_dir: Path, boxes: list, goal_x: float, v_x: float, sec
             "dof_vel": d.qvel[dadr],
             "actions": actions,
         }
-        parts = [np.asarray(values[t["name"]], np.float64) * np.asarray(t["scale"]) for t in ob["terms"]]
-        obs = np.clip(np.concatenate(parts), -ob["clip"], ob["clip"]).astype(np.float32)[None]
+        parts = [
+            np.clip(np.asarray(values[t["name"]], np.float64) * np.asarray(t["scale"]), -clip, clip)
+            for t in ob["terms"]
+            for clip in [t.get("clip", ob["clip"])]  # a term's own clip, else the observation's
+        ]
+        obs = np.concatenate(parts).astype(np.float32)[None]
         # 3. the ONNX, its recurrent state fed back
         if "history_in" not in state:  # the first step: history_length copies of the first observation
             state["history_in"] = np.repeat(obs[:, None], ob["history_length"], axis=1)
@@ -191,7 +196,8 @@ def sim2sim(export_dir: Path, *args: str) -> dict:
 
 def test_the_contract_states_the_rules(export_dir):
     meta = json.loads((export_dir / "policy.json").read_text())
-    assert meta["schema_version"] == 2 and "authority" in meta["authority"]
+    assert meta["schema_version"] == 3 and "authority" in meta["authority"]
+    assert meta["kp"] == [20.0] * 12 and meta["kd"] == [0.5] * 12  # per joint, joint_names order
     floor = meta["episode"]["fall"]["floor_contact"]
     assert floor["bodies"] == ["base"] and "base_head" in floor["geoms"] and "floor plane only" in floor["with"]
     assert {i["name"]: i["shape"] for i in meta["onnx"]["inputs"]} == {
@@ -238,6 +244,7 @@ def test_sim2sim_still_reads_schema_1_files(export_dir, tmp_path):
     meta = json.loads((export_dir / "policy.json").read_text())
     for key in ("schema_version", "authority", "scene", "onnx", "evaluation", "init_base_quat", "control_step"):
         meta.pop(key)
+    meta["kp"], meta["kd"] = meta["kp"][0], meta["kd"][0]  # one gain for every joint, as schemas 1 and 2 wrote it
     for key in ("fall", "checked", "lane_rule", "goal", "open_ground", "length"):
         meta["episode"].pop(key)
     for o in meta["obstacles"].values():

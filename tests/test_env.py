@@ -15,7 +15,7 @@ def make(task: str = "go2_flat", n: int = 4, quiet_dr: bool = False, **edits):
     cfg, _ = task_registry.make_cfgs(task)
     cfg.env.num_envs = n
     if quiet_dr:
-        cfg.noise.add_noise = False
+        cfg.observations.add_noise = False
         for name in ("friction", "added_mass", "com_displacement", "motor_strength", "push"):
             setattr(cfg.events, name, None)  # nominal physics, no pushes
         cfg.init_state.dof_pos_reset_scale = [1.0, 1.0]
@@ -61,17 +61,20 @@ def test_domain_randomisation_reaches_each_world_and_the_privileged_group():
     env = make(n=4)
     m = env.scene.model
     fric = env.sim.model_view("geom_friction")[:, :, 0]
-    expected = torch.tensor(m.geom_friction[:, 0], dtype=torch.float).unsqueeze(0) * env.dr_friction.unsqueeze(1)
+    dr = env.dr  # each randomisation's draws, by event
+    expected = torch.tensor(m.geom_friction[:, 0], dtype=torch.float).unsqueeze(0) * dr["friction"].unsqueeze(1)
     torch.testing.assert_close(fric, expected)
-    assert len(set(env.dr_friction.tolist())) == 4  # each world has its own draw
+    assert len(set(dr["friction"].tolist())) == 4  # each world has its own draw
     b = env.base_body
-    torch.testing.assert_close(env.sim.model_view("body_mass")[:, b], float(m.body_mass[b]) + env.dr_added_mass)
-    kp = env.cfg.control.stiffness
-    torch.testing.assert_close(env.sim.model_view("actuator_gainprm")[:, :, 0], kp * env.dr_motor_strength)
+    torch.testing.assert_close(env.sim.model_view("body_mass")[:, b], float(m.body_mass[b]) + dr["added_mass"])
+    kp = torch.tensor([env.cfg.control.stiffness[j] for j in env.joint_names])  # per joint, in actuator order
+    kd = torch.tensor([env.cfg.control.damping[j] for j in env.joint_names])
+    torch.testing.assert_close(env.sim.model_view("actuator_gainprm")[:, :, 0], kp * dr["motor_strength"])
+    torch.testing.assert_close(env.sim.model_view("actuator_biasprm")[:, :, 2], -kd * dr["motor_strength"])
     priv = env.get_observations()["privileged"]
-    torch.testing.assert_close(priv[:, 0], env.dr_friction)
-    torch.testing.assert_close(priv[:, 1], env.dr_added_mass)
-    torch.testing.assert_close(priv[:, 5:], env.dr_motor_strength)
+    torch.testing.assert_close(priv[:, 0], dr["friction"])
+    torch.testing.assert_close(priv[:, 1], dr["added_mass"])
+    torch.testing.assert_close(priv[:, 5:], dr["motor_strength"])
 
 
 def test_heavier_world_sinks_lower_under_the_same_pd():
@@ -150,9 +153,9 @@ def test_body_frame_velocity_uses_wxyz_quaternions():
 def test_configs_are_fresh_per_make():
     cfg, _ = task_registry.make_cfgs("go2_flat")
     cfg.env.num_envs = 3
-    cfg.rewards.scales.collision = -99.0
+    cfg.rewards.collision.weight = -99.0
     again, _ = task_registry.make_cfgs("go2_flat")
-    assert again.env.num_envs != 3 and again.rewards.scales.collision != -99.0
+    assert again.env.num_envs != 3 and again.rewards.collision.weight != -99.0
 
 
 def test_bad_input_is_refused_at_start_up():

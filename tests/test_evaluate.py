@@ -15,7 +15,7 @@ from legged_traverse.scripts import evaluate
 def make_env(n: int = 8):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     cfg.obstacles.curriculum = False
     return task_registry.make_env("go2_traverse", cfg, verbose=False)

@@ -30,12 +30,12 @@ def test_the_base_events_are_registered_with_their_modes():
 
 def test_an_event_name_registered_twice_is_refused():
     with pytest.raises(DuplicateTermError, match="event term 'push' registered twice"):
-        events.event("interval")(events.push)
+        events.event(mode="interval")(events.push)
 
 
 def test_an_unknown_mode_is_refused():
     with pytest.raises(ValueError, match="event mode"):
-        events.event("startup")
+        events.event(mode="startup")(lambda s, envs: None)
 
 
 def test_events_resolve_in_registration_order_whatever_the_config_order():
@@ -76,8 +76,8 @@ def test_events_off_keep_nominal_physics():
 
     env = make(4, all_off)
     m = env.scene.model
-    torch.testing.assert_close(env.dr_friction, torch.ones(4))
-    torch.testing.assert_close(env.dr_motor_strength, torch.ones(4, env.num_actions))
+    torch.testing.assert_close(env.dr["friction"], torch.ones(4))
+    torch.testing.assert_close(env.dr["motor_strength"], torch.ones(4, env.num_actions))
     b = env.base_body
     torch.testing.assert_close(env.sim.model_view("body_mass")[:, b], torch.full((4,), float(m.body_mass[b])))
     assert env.reset_events == [] and env.interval_events == []
@@ -85,19 +85,19 @@ def test_events_off_keep_nominal_physics():
 
 def test_a_reset_event_redraws_only_the_reset_envs():
     env = make(4)
-    before = env.dr_added_mass.clone()
+    before = env.dr["added_mass"].clone()
     env.reset_idx(torch.tensor([False, True, False, True]))
-    assert torch.equal(env.dr_added_mass[[0, 2]], before[[0, 2]])
-    assert not torch.equal(env.dr_added_mass[[1, 3]], before[[1, 3]])
+    assert torch.equal(env.dr["added_mass"][[0, 2]], before[[0, 2]])
+    assert not torch.equal(env.dr["added_mass"][[1, 3]], before[[1, 3]])
     b = env.base_body
     nominal = float(env.scene.model.body_mass[b])
-    torch.testing.assert_close(env.sim.model_view("body_mass")[:, b], nominal + env.dr_added_mass)
+    torch.testing.assert_close(env.sim.model_view("body_mass")[:, b], nominal + env.dr["added_mass"])
 
 
 def test_a_task_can_register_its_own_reset_event():
     calls = []
 
-    @events.event("reset")
+    @events.event(mode="reset")
     def test_only_marker(s, envs, value):
         calls.append((value, envs.clone()))
 
@@ -164,7 +164,7 @@ def test_a_term_group_may_be_set_to_none_and_no_other_group():
     set_dotted(cfg, "terminations.tilt", None)
     assert cfg.events.push is None and cfg.terminations.tilt is None
     with pytest.raises(ValueError, match="is a group"):
-        set_dotted(cfg, "rewards.params", None)
+        set_dotted(cfg, "observations.groups", None)
 
 
 def test_a_run_saved_with_domain_rand_compares_at_the_events():

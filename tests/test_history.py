@@ -14,7 +14,7 @@ DIM = 45  # the go2 policy observation
 def make_env(n: int = 2, history_length: int | None = None):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False  # exact equalities
+    cfg.observations.add_noise = False  # exact equalities
     cfg.events.push = None
     if history_length is not None:
         cfg.observations.history_length = history_length

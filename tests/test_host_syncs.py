@@ -103,12 +103,13 @@ def test_a_masked_reset_resets_the_chosen_envs_and_leaves_the_others_bitwise_alo
 
 def test_episode_logs_are_means_over_the_finished_envs_and_held_when_none_finished():
     env = make_env("go2_traverse")
-    env.contact_fall_buf[:] = torch.tensor([True, False, True, True])
-    env.stalled_buf[:] = torch.tensor([False, False, True, False])
+    ended = env.termination_results  # views of termination_fired: what the log reads
+    ended["base_contact"][:] = torch.tensor([True, False, True, True])
+    ended["stall"][:] = torch.tensor([False, False, True, False])
     env._end_episodes(torch.tensor([True, True, True, False]))
     log = env._book_log()
     assert float(log["fell_by_contact"]) == pytest.approx(2 / 3) and float(log["stalled"]) == pytest.approx(1 / 3)
-    env.contact_fall_buf[:] = False
+    ended["base_contact"][:] = False
     env._end_episodes(torch.zeros(4, dtype=torch.bool))  # a booking in which no episode finished
     assert float(env._book_log()["fell_by_contact"]) == pytest.approx(2 / 3)
     env._end_episodes(torch.tensor([False, True, False, False]))

@@ -120,8 +120,8 @@ def test_bad_configs_fail_when_the_task_starts():
     cfg.terminations.stall.timeout_s = -1.0
     with pytest.raises(ValueError, match="terminations.stall.timeout_s must be >= 0"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
-    cfg.terminations.stall.timeout_s, cfg.obstacles.stall_progress = 2.0, 0.0
-    with pytest.raises(ValueError, match="stall_progress positive"):
+    cfg.terminations.stall.timeout_s, cfg.terminations.stall.progress = 2.0, 0.0
+    with pytest.raises(ValueError, match="terminations.stall.progress positive"):
         task_registry.make_env("go2_traverse", cfg, verbose=False)
 
 
@@ -180,7 +180,7 @@ def test_past_the_goal_line_the_lane_no_longer_holds():
 def test_the_goal_bonus_is_paid_once_per_episode_on_crossing_the_line():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 2
-    cfg.rewards.scales.goal_reached = 500.0  # +10 per crossing
+    cfg.rewards.goal_reached.weight = 500.0  # +10 per crossing
     env = task_registry.make_env("go2_traverse", cfg, verbose=False)
     env.course.centers[:] = 50.0  # open ground: nothing to stumble on
     env._write_slot_geometry(torch.arange(2))
@@ -231,7 +231,7 @@ def test_progress_along_x_restarts_the_stall_clock():
     for _ in range(10):
         env.step(torch.zeros(2, env.num_actions))
     assert (env.stall_time > 0.15).all()
-    env.sim.qpos[0, 0] = env.stall_anchor_x[0] + 0.15  # env 0 got 15 cm further; env 1 5 cm, less than stall_progress
+    env.sim.qpos[0, 0] = env.stall_anchor_x[0] + 0.15  # env 0 got 15 cm further; env 1 5 cm, less than the progress
     env.sim.qpos[1, 0] = env.stall_anchor_x[1] + 0.05
     x0 = float(env.sim.qpos[0, 0])
     env._read_physics_state()

@@ -140,7 +140,7 @@ def test_without_the_curriculum_every_wall_is_solid():
 def make_cfg(n: int = 4, **penetrable):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     cfg.obstacles.proportions = {"crack": 1.0, "tunnel": 1.0}
     cfg.obstacles.overrides = {"crack": {"train_range": [WIDTH, WIDTH]}}  # one width at every level
@@ -157,7 +157,7 @@ def test_the_env_checks_the_settings_at_start_up():
 @pytest.fixture(scope="module")
 def env():
     cfg = make_cfg(types=["crack"], solid_from_step=SOLID_FROM, solid_full_step=SOLID_FULL)
-    cfg.rewards.scales.wall_penetration = -10.0
+    cfg.rewards.wall_penetration.weight = -10.0
     torch.manual_seed(0)
     return task_registry.make_env("go2_traverse", cfg, verbose=False)
 

@@ -19,7 +19,7 @@ CLEARANCE = 0.30  # [m] every env's tunnel ceiling, underside above the ground
 def env():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = 3
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     cfg.obstacles.proportions = {"tunnel": 1.0}
     cfg.obstacles.overrides = {"tunnel": {"train_range": [CLEARANCE, CLEARANCE]}}  # one value at every level

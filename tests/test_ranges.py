@@ -60,7 +60,10 @@ ENV_CASES = [
     ("events.added_mass.range", [-100.0, -50.0], "[-50, 50] kg"),
     ("events.added_mass.range", [-7.0, 1.0], "must be above -6.921 kg"),  # inside [-50, 50]: the base's mass decides
     ("terminations.tilt.max_gravity_z", -1.5, "[-1, 0]"),
-    ("rewards.params.tracking_lin_vel.sigma", 0.0, "(0, inf)"),
+    ("rewards.collision_force.saturation", 0.0, "(0, inf) N"),
+    ("observations.terms.dof_vel.scale", 0.0, "(0, 1000]"),
+    ("observations.terms.commands.scale", [2.0, 2.0], "3 numbers"),
+    ("terminations.stall.progress", 0.0, "(0, 10] m"),
     ("events.push.max_vel_xy", -1.0, "[0, 10] m/s"),
     ("events.friction.range", [0.5], "[low, high] with low <= high"),
     ("events.friction.range", [1.2, 0.5], "is reversed"),

@@ -38,7 +38,7 @@ SETTINGS = [
 PENETRABLE = [  # the penetrable-wall stage, solid with a probability ramped over policy steps 0..24
     "env.obstacles.penetrable.types=['crack', 'tunnel']",
     "env.obstacles.penetrable.solid_full_step=24",
-    "env.rewards.scales.wall_penetration=-5.0",
+    "env.rewards.wall_penetration.weight=-5.0",
 ]
 SKIPPED = {"time_s"}  # wall-clock totals, the one thing that may differ
 

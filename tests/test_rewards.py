@@ -8,14 +8,19 @@ import types
 import pytest
 import torch
 
-from legged_traverse.envs.rewards import REWARDS, bound_reward, format_reward_table, resolve_reward_terms
+from legged_traverse.envs.rewards import REWARDS, format_reward_table, resolve_reward_terms
 from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfg
 from legged_traverse.utils.config import class_to_dict, instantiate
 from legged_traverse.utils.math import projected_gravity
 
 N, A, FEET, PEN = 4, 12, 4, 8  # envs, joints, feet, penalised links (go2: 4 thighs + 4 calves)
 DT = 0.02  # policy dt of go2_flat (0.005 * 4)
-PARAMS = class_to_dict(Go2FlatCfg.rewards.params)
+TERMS = class_to_dict(Go2FlatCfg.rewards)  # each term's group: its weight and parameters
+
+
+def weighted(**weights: float) -> dict:
+    """The go2_flat reward groups of the named terms (their parameters), each with the given weight."""
+    return {name: {**TERMS[name], "weight": w} for name, w in weights.items()}
 
 
 def make_state(n: int = N, **overrides) -> types.SimpleNamespace:
@@ -25,7 +30,7 @@ def make_state(n: int = N, **overrides) -> types.SimpleNamespace:
         cfg=cfg,
         policy_dt=DT,
         commands=torch.zeros(n, 4),
-        base_pos=torch.tensor([[0.0, 0.0, cfg.rewards.params.base_height.target]]).repeat(n, 1),
+        base_pos=torch.tensor([[0.0, 0.0, cfg.rewards.base_height.target]]).repeat(n, 1),
         base_lin_vel=torch.zeros(n, 3),
         base_ang_vel=torch.zeros(n, 3),
         projected_gravity=torch.tensor([[0.0, 0.0, -1.0]]).repeat(n, 1),
@@ -77,8 +82,8 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
 
 
 def term(name: str, s) -> torch.Tensor:
-    """Reward term ``name`` on state ``s``, with its parameters from ``s.cfg.rewards.params``."""
-    return bound_reward(name, class_to_dict(s.cfg.rewards.params))(s)
+    """Reward term ``name`` on state ``s``, with its parameters from its group ``s.cfg.rewards.<name>``."""
+    return REWARDS.resolve({name: class_to_dict(getattr(s.cfg.rewards, name))}, "rewards")[name].fn(s)
 
 
 def close(actual: torch.Tensor, expected) -> None:
@@ -89,7 +94,7 @@ def close(actual: torch.Tensor, expected) -> None:
 
 # ============================================================================ task terms
 def test_tracking_lin_vel():
-    sigma = make_state().cfg.rewards.params.tracking_lin_vel.sigma
+    sigma = make_state().cfg.rewards.tracking_lin_vel.sigma
     s = make_state(
         commands=torch.tensor([[0.5, 0.2, 0.0, 0.0], [1.0, 0.5, 0.0, 0.0], [0.0, 0.0, 0.8, 0.0], [0.0, 0.0, 0.0, 0.0]]),
         # env 0: exact tracking but large v_z (ignored); env 1: error (0.5, 0.5); env 2: yaw command ignored;
@@ -100,7 +105,7 @@ def test_tracking_lin_vel():
 
 
 def test_tracking_ang_vel():
-    sigma = make_state().cfg.rewards.params.tracking_lin_vel.sigma
+    sigma = make_state().cfg.rewards.tracking_lin_vel.sigma
     s = make_state(
         commands=torch.tensor([[0.0, 0.0, 0.5, 0.0], [0.0, 0.0, 0.5, 0.0], [1.0, 0.0, -1.0, 0.0], [0.0] * 4]),
         base_ang_vel=torch.tensor([[3.0, -2.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.0, 0.0]]),
@@ -110,7 +115,7 @@ def test_tracking_ang_vel():
 
 def test_feet_air_time():
     cfg = make_state().cfg
-    target, thr = cfg.rewards.params.feet_air_time.target, cfg.commands.small_command_threshold
+    target, thr = cfg.rewards.feet_air_time.target, cfg.commands.small_command_threshold
     assert target == 0.5 and thr == 0.1
     air = torch.tensor([[0.8, 0.1, 0.3, 0.9]]).repeat(N, 1)
     first = torch.tensor([[1.0, 0.0, 1.0, 0.0]]).repeat(N, 1)  # feet 0 and 2 touch down this step
@@ -135,7 +140,7 @@ def test_feet_air_time():
 
 def test_feet_clearance():
     cfg = make_state().cfg
-    target = cfg.rewards.params.feet_clearance.target
+    target = cfg.rewards.feet_clearance.target
     assert target == 0.08
     walk = torch.tensor([[0.5, 0.0, 0.0, 0.0]]).repeat(N, 1)
     pos = torch.zeros(N, FEET, 3)
@@ -176,7 +181,7 @@ def test_orientation_upright_and_tilted():
 
 
 def test_base_height():
-    target = make_state().cfg.rewards.params.base_height.target
+    target = make_state().cfg.rewards.base_height.target
     z = torch.tensor([target, target - 0.05, target + 0.1, 0.0])
     s = make_state(base_pos=torch.stack([torch.ones(N), -torch.ones(N), z], dim=1))
     close(term("base_height", s), [0.0, 0.05**2, 0.1**2, target**2])
@@ -225,7 +230,7 @@ def test_collision_counts_links_above_threshold():
 def test_collision_force_saturates_per_link():
     s = make_state(penalized_contact_force=torch.zeros(N, PEN))
     f_sat = 20.0
-    s.cfg.rewards.params.collision_force.saturation = f_sat
+    s.cfg.rewards.collision_force.saturation = f_sat
     f = torch.zeros(N, PEN)
     f[1, 0] = 5.0  # a graze: a quarter
     f[2, :3] = torch.tensor([f_sat, 2 * f_sat, 500.0])  # hard contacts count one each
@@ -311,16 +316,17 @@ TRAVERSE_MODULE = "legged_traverse.tasks.traverse.rewards"  # its terms are test
 def test_every_registered_reward_has_a_known_answer_test():
     import legged_traverse.tasks.traverse.rewards  # noqa: F401
 
-    traverse = {n for n, f in REWARDS.items() if f.__module__ == TRAVERSE_MODULE}
+    traverse = {n for n, t in REWARDS.items() if t.fn.__module__ == TRAVERSE_MODULE}
     assert set(REWARDS) == KNOWN_ANSWER_TESTS | traverse
 
 
-def test_every_config_scale_is_a_registered_reward():
+def test_every_config_term_is_a_registered_reward():
     import legged_traverse.tasks  # noqa: F401  (registers every built-in term)
+    from legged_traverse.envs.rewards import reward_terms
     from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg
 
-    assert set(class_to_dict(Go2FlatCfg.rewards.scales)) <= set(REWARDS)
-    assert set(class_to_dict(Go2TraverseCfg.rewards.scales)) <= set(REWARDS)
+    assert set(reward_terms(class_to_dict(Go2FlatCfg.rewards))) <= set(REWARDS)
+    assert set(reward_terms(class_to_dict(Go2TraverseCfg.rewards))) <= set(REWARDS)
 
 
 # ============================================================================ contract
@@ -344,30 +350,38 @@ def test_reward_is_pure(name):
 # ============================================================================ resolution and table
 def test_resolve_unknown_term_raises_naming_it():
     with pytest.raises(KeyError, match="bogus"):
-        resolve_reward_terms({"tracking_lin_vel": 1.0, "bogus": 2.0}, DT, PARAMS)
+        resolve_reward_terms({**weighted(tracking_lin_vel=1.0), "bogus": {"weight": 2.0}}, DT)
 
 
-def test_resolve_drops_zero_scales_and_multiplies_by_dt():
-    scales = {"tracking_lin_vel": 1.5, "collision": -1.0, "termination": -0.0, "orientation": 0.0, "torques": -2e-4}
-    terms = resolve_reward_terms(scales, DT, PARAMS)
+def test_resolve_drops_zero_weights_and_multiplies_by_dt():
+    weights = {"tracking_lin_vel": 1.5, "collision": -1.0, "termination": -0.0, "orientation": 0.0, "torques": -2e-4}
+    terms = resolve_reward_terms({**weighted(**weights), "only_positive_rewards": True}, DT)
     assert list(terms) == ["tracking_lin_vel", "collision", "torques"]
     for name, (fn, scaled) in terms.items():
-        assert getattr(fn, "func", fn) is REWARDS[name]  # a term with parameters comes bound to them
-        assert scaled == pytest.approx(scales[name] * DT)
+        assert getattr(fn, "func", fn) is REWARDS[name].fn  # a term with parameters comes bound to them
+        assert scaled == pytest.approx(weights[name] * DT)
+
+
+def test_a_term_set_to_none_is_off_and_a_term_without_a_group_or_weight_is_refused():
+    assert "collision" not in resolve_reward_terms({**weighted(collision=-1.0), "collision": None}, DT)
+    with pytest.raises(ValueError, match=r"rewards.collision = -1.0: a reward term.s config is a group"):
+        resolve_reward_terms({"collision": -1.0}, DT)  # the layout before one group per term
+    with pytest.raises(KeyError, match=r"rewards.collision: missing 'weight'"):
+        resolve_reward_terms({"collision": {}}, DT)
 
 
 def test_resolve_go2_config():
-    scales = class_to_dict(instantiate(Go2FlatCfg).rewards.scales)
-    terms = resolve_reward_terms(scales, DT, PARAMS)
-    assert set(terms) == {k for k, v in scales.items() if v != 0.0}
+    rewards = class_to_dict(instantiate(Go2FlatCfg).rewards)
+    terms = resolve_reward_terms(rewards, DT)
+    assert set(terms) == {k for k, v in rewards.items() if isinstance(v, dict) and v["weight"] != 0.0}
     assert "dof_pos_limits" in terms and "termination" not in terms
     assert terms["dof_pos_limits"][1] == pytest.approx(-10.0 * DT)
 
 
 def test_format_reward_table_lists_terms():
-    terms = resolve_reward_terms({"tracking_lin_vel": 1.0, "collision": -2.5, "orientation": 0.0}, DT, PARAMS)
+    terms = resolve_reward_terms(weighted(tracking_lin_vel=1.0, collision=-2.5, orientation=0.0), DT)
     table = format_reward_table(terms, DT).splitlines()
-    assert "reward term" in table[0]
+    assert "reward term" in table[0] and "weight" in table[0]
     assert len(table) == 1 + len(terms)
     rows = {line.split()[0]: [float(x) for x in line.split()[1:]] for line in table[1:]}
     assert set(rows) == {"tracking_lin_vel", "collision"}
@@ -378,28 +392,26 @@ def test_format_reward_table_lists_terms():
 # ============================================================================ parameters
 def test_a_parameter_set_in_the_config_reaches_the_term():
     s = make_state(commands=torch.tensor([[1.0, 0.0, 0.0, 0.0]]).repeat(N, 1))  # 1 m/s asked, standing still
-    s.cfg.rewards.params.tracking_lin_vel.sigma = 0.25
+    s.cfg.rewards.tracking_lin_vel.sigma = 0.25
     close(term("tracking_lin_vel", s), [math.exp(-1.0 / 0.25)] * N)
-    s.cfg.rewards.params.tracking_lin_vel.sigma = 2.0
+    s.cfg.rewards.tracking_lin_vel.sigma = 2.0
     close(term("tracking_lin_vel", s), [math.exp(-1.0 / 2.0)] * N)
-    scaled = resolve_reward_terms({"tracking_lin_vel": 1.0}, DT, class_to_dict(s.cfg.rewards.params))
+    scaled = resolve_reward_terms(class_to_dict(s.cfg.rewards), DT)
     close(scaled["tracking_lin_vel"][0](s), [math.exp(-1.0 / 2.0)] * N)
 
 
 def test_a_missing_or_unknown_parameter_is_refused_naming_it():
-    params = {**PARAMS, "tracking_lin_vel": {}}
-    with pytest.raises(KeyError, match=r"rewards.params.tracking_lin_vel: missing parameter\(s\) \['sigma'\]"):
-        resolve_reward_terms({"tracking_lin_vel": 1.0}, DT, params)
-    params = {**PARAMS, "tracking_lin_vel": {"sigma": 0.25, "sigmaa": 1.0}}
-    with pytest.raises(KeyError, match="unknown parameter.*sigmaa"):
-        resolve_reward_terms({"tracking_lin_vel": 1.0}, DT, params)
-    with pytest.raises(KeyError, match="rewards.params.*bogus"):
-        resolve_reward_terms({"collision": 1.0}, DT, {"bogus": {"x": 1.0}})
+    with pytest.raises(KeyError, match=r"rewards.tracking_lin_vel: missing parameter\(s\) \['sigma'\]"):
+        resolve_reward_terms({"tracking_lin_vel": {"weight": 1.0}}, DT)
+    with pytest.raises(KeyError, match=r"unknown parameter.*sigmaa.*the term takes \['sigma'\] and the settings"):
+        resolve_reward_terms({"tracking_lin_vel": {"weight": 1.0, "sigma": 0.25, "sigmaa": 1.0}}, DT)
+    with pytest.raises(KeyError, match=r"rewards: unknown reward term.*bogus"):
+        resolve_reward_terms({**weighted(collision=1.0), "bogus": {"weight": 0.0, "x": 1.0}}, DT)
 
 
-def test_terms_without_parameters_come_unbound_and_zero_scales_need_none():
-    terms = resolve_reward_terms({"collision": -1.0, "tracking_lin_vel": 0.0}, DT, {})
-    assert terms["collision"][0] is REWARDS["collision"] and "tracking_lin_vel" not in terms
+def test_terms_without_parameters_come_unbound_and_zero_weights_need_none():
+    terms = resolve_reward_terms({"collision": {"weight": -1.0}, "tracking_lin_vel": {"weight": 0.0}}, DT)
+    assert terms["collision"][0] is REWARDS["collision"].fn and "tracking_lin_vel" not in terms
 
 
 def test_a_duplicate_term_name_is_refused():
@@ -412,32 +424,36 @@ def test_a_duplicate_term_name_is_refused():
     before = dict(REWARDS)
     with pytest.raises(DuplicateTermError, match="reward term 'collision' registered twice"):
         reward(collision)
-    assert dict(REWARDS) == before and REWARDS["collision"] is not collision
+    assert dict(REWARDS) == before and REWARDS["collision"].fn is not collision
 
 
 def test_an_old_reward_key_still_sets_the_moved_parameter():
     from legged_traverse.utils.config import set_dotted
 
     cfg = instantiate(Go2FlatCfg)
-    set_dotted(cfg, "rewards.tracking_sigma", 0.5)
-    assert cfg.rewards.params.tracking_lin_vel.sigma == 0.5 and cfg.rewards.params.tracking_ang_vel.sigma == 0.5
+    assert set_dotted(cfg, "rewards.tracking_sigma", 0.5) is not None  # a note: the key is old
+    assert cfg.rewards.tracking_lin_vel.sigma == 0.5 and cfg.rewards.tracking_ang_vel.sigma == 0.5
     set_dotted(cfg, "rewards.collision_force_saturation", 40.0)
-    assert cfg.rewards.params.collision_force.saturation == 40.0
+    set_dotted(cfg, "rewards.scales.collision", -3.0)
+    set_dotted(cfg, "rewards.params.feet_air_time.target", 0.25)
+    assert cfg.rewards.collision_force.saturation == 40.0 and cfg.rewards.collision.weight == -3.0
+    assert cfg.rewards.feet_air_time.target == 0.25
 
 
 def test_a_run_saved_with_the_old_reward_keys_shows_no_drift_for_them():
     import json
     import os
 
+    from legged_traverse.paths import POLICIES_DIR
     from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg
     from legged_traverse.utils.config import differences
 
-    path = os.path.join(os.path.dirname(Go2FlatCfg.asset.file), "..", "..", "policies", "go2_traverse_teacher")
-    with open(os.path.join(path, "env_cfg.json")) as f:
+    with open(os.path.join(POLICIES_DIR, "go2_traverse_teacher", "env_cfg.json")) as f:
         saved = json.load(f)
-    assert "tracking_sigma" in saved["rewards"]  # saved before the parameters moved
+    assert "tracking_sigma" in saved["rewards"] and "scales" in saved["rewards"]  # saved two layouts ago
     now = class_to_dict(instantiate(Go2TraverseCfg))
     drift = differences(saved, now, ("rewards",))
     unchanged = ("tracking_sigma", "goal_velocity", "yaw_tracking", "hip_", "tracking_lin_vel", "tracking_ang_vel")
     assert not [line for line in drift if any(name in line for name in unchanged)], drift  # same values, moved
-    assert "rewards.params.feet_clearance.target: 0.1 -> 0.08" in drift  # a value that did change still shows
+    assert "rewards.feet_clearance.target: 0.1 -> 0.08" in drift  # a value that did change still shows
+    assert "rewards.collision_links.weight: -2.0 -> 0.0" in drift

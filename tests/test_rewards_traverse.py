@@ -10,19 +10,18 @@ import pytest
 import torch
 
 from legged_traverse.envs import rewards as base_rewards
-from legged_traverse.envs.rewards import REWARDS, bound_reward, reward
-from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS, Go2FlatCfg
-from legged_traverse.utils.config import class_to_dict
+from legged_traverse.envs.rewards import REWARDS, reward
+from legged_traverse.robots import go2
 from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat
 
 MODULE = "legged_traverse.tasks.traverse.rewards"
-N, A, FEET, LINKS = 4, 12, 4, len(GO2_LINKS)
+N, A, FEET, LINKS = 4, 12, 4, len(go2.LINK_BODIES)
 LEGS = ("FL", "FR", "RL", "RR")
 JOINTS = [f"{leg}_{part}_joint" for leg in LEGS for part in ("hip", "thigh", "calf")]  # hips at 0, 3, 6, 9
 HIP_IDX = torch.tensor([0, 3, 6, 9])
-GO2_DEFAULT = torch.tensor([[Go2FlatCfg.init_state.default_joint_angles[j] for j in JOINTS]])  # (1, 12)
+GO2_DEFAULT = torch.tensor([[go2.DEFAULT_JOINT_ANGLES[j] for j in JOINTS]])  # (1, 12)
 
-BASE_TERMS = {n for n, f in REWARDS.items() if f.__module__ == "legged_traverse.envs.rewards"}
+BASE_TERMS = {n for n, t in REWARDS.items() if t.fn.__module__ == "legged_traverse.envs.rewards"}
 NEW_TERMS = {
     "goal_reached",
     "goal_velocity",
@@ -51,19 +50,25 @@ def make_cfg(
     guide_weight: float = 0.5,
     natural_weight: float = 0.5,
 ) -> types.SimpleNamespace:
-    """A config with the traverse terms' parameters (``rewards.params``), the paper's by default."""
+    """A config with the traverse terms' parameters (``rewards.<term>``), the paper's by default."""
     ns = types.SimpleNamespace
-    params = ns(
+    rewards = ns(
         goal_velocity=ns(k_positive=k_positive, k_negative=k_negative),
         yaw_tracking=ns(k=yaw_k),
         hip_position=ns(guide_weight=guide_weight, natural_weight=natural_weight),
     )
-    return ns(rewards=ns(params=params), commands=ns(small_command_threshold=0.1))
+    return ns(rewards=rewards, commands=ns(small_command_threshold=0.1))
+
+
+def bound(name: str, s):
+    """Reward term ``name`` with its parameters from ``s.cfg.rewards.<name>`` (none where it has no group)."""
+    group = getattr(s.cfg.rewards, name, None)
+    return REWARDS.resolve({name: dict(vars(group)) if group is not None else {}}, "rewards")[name].fn
 
 
 def term(name: str, s) -> torch.Tensor:
-    """Reward term ``name`` on state ``s``, with its parameters from ``s.cfg.rewards.params``."""
-    return bound_reward(name, class_to_dict(s.cfg.rewards.params))(s)
+    """Reward term ``name`` on state ``s``, with its parameters from ``s.cfg.rewards.<name>``."""
+    return bound(name, s)(s)
 
 
 def yaw_quat(yaw) -> torch.Tensor:
@@ -134,13 +139,13 @@ def close(actual: torch.Tensor, expected) -> None:
 
 # ============================================================================ registration
 def test_registers_exactly_the_new_terms_without_clobbering(rt):
-    registered = {n for n, f in REWARDS.items() if f.__module__ == MODULE}
+    registered = {n for n, t in REWARDS.items() if t.fn.__module__ == MODULE}
     assert registered == NEW_TERMS
     assert len(BASE_TERMS) == 17
     for name in BASE_TERMS:
-        assert REWARDS[name] is getattr(base_rewards, name), f"{name} was replaced"
+        assert REWARDS[name].fn is getattr(base_rewards, name), f"{name} was replaced"
     for name in NEW_TERMS:
-        assert REWARDS[name] is getattr(rt.module, name)
+        assert REWARDS[name].fn is getattr(rt.module, name)
         assert not hasattr(base_rewards, name)
 
 
@@ -354,7 +359,7 @@ def test_new_terms_are_pure(rt, name, seed):
     s = random_state(seed)
     before = {k: v.clone() for k, v in vars(s).items() if isinstance(v, torch.Tensor)}
     cfg_before = {k: dict(vars(v)) for k, v in vars(s.cfg).items()}
-    fn = bound_reward(name, class_to_dict(s.cfg.rewards.params))
+    fn = bound(name, s)
     r = fn(s)
     assert r.shape == (N,) and r.dtype == torch.float32 and torch.isfinite(r).all()
     for k, v in before.items():

@@ -20,8 +20,7 @@ TRAVERSE_SPEC = class_to_dict(Go2TraverseCfg.terminations)
 
 
 def fired(name: str, s, spec=None) -> list[bool]:
-    _, fn = resolve_termination_terms(spec or TRAVERSE_SPEC)[name]
-    return fn(s).tolist()
+    return resolve_termination_terms(spec or TRAVERSE_SPEC)[name].fn(s).tolist()
 
 
 def obstacle_state(**overrides) -> types.SimpleNamespace:
@@ -93,7 +92,7 @@ def test_unknown_term_missing_parameter_and_duplicate_are_refused():
         return s.projected_gravity[:, 2] > 0.0
 
     with pytest.raises(DuplicateTermError, match="termination term 'tilt' registered twice"):
-        termination("tilted", "tilted_buf")(tilt)
+        termination(episode_key="tilted")(tilt)
 
 
 def test_the_env_logs_each_terms_share_of_the_finished_episodes_under_its_key():
@@ -101,26 +100,27 @@ def test_the_env_logs_each_terms_share_of_the_finished_episodes_under_its_key():
     env_cfg.env.num_envs = 4
     env = task_registry.make_env("go2_traverse", env_cfg, verbose=False)
     finished = torch.tensor([True, True, False, True])
-    for i, (term, _) in enumerate(env.termination_terms.values()):
-        buf = torch.zeros(4, dtype=torch.bool)
-        buf[: i % 3 + 1] = True  # term i ended envs 0..i%3
-        setattr(env, term.buffer, buf)
+    for i, name in enumerate(env.termination_terms):
+        env.termination_results[name][:] = False
+        env.termination_results[name][: i % 3 + 1] = True  # term i ended envs 0..i%3 (a view of termination_fired)
     env._end_episodes(finished)
     log = env._book_log()
-    assert {t.episode_key for t, _ in env.termination_terms.values()} == {
+    assert {b.term.episode_key for b in env.termination_terms.values()} == {
         "timed_out",
         "fell_by_contact",
         "fell_by_tilt",
         "left_lane",
         "stalled",
     }
-    for i, (term, _) in enumerate(env.termination_terms.values()):
+    for i, b in enumerate(env.termination_terms.values()):
         ended = min(i % 3 + 1, 2)  # of the finished envs 0, 1 and 3, those among 0..i%3
-        assert float(log[term.episode_key]) == pytest.approx(ended / 3), term.episode_key
+        assert float(log[b.term.episode_key]) == pytest.approx(ended / 3), b.term.episode_key
 
 
 def test_the_old_obstacles_keys_of_the_lane_and_stall_set_their_terms():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     set_dotted(cfg, "obstacles.lane_half_width", 1.0)
     set_dotted(cfg, "obstacles.stall_timeout_s", 3.0)
+    set_dotted(cfg, "obstacles.stall_progress", 0.2)
     assert cfg.terminations.lane.half_width == 1.0 and cfg.terminations.stall.timeout_s == 3.0
+    assert cfg.terminations.stall.progress == 0.2

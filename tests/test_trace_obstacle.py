@@ -14,7 +14,7 @@ from legged_traverse.scripts.trace_obstacle import one_obstacle, trace
 def make_env(name: str, value: float, n: int = 4):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     cfg.obstacles.curriculum = False
     one_obstacle(name, value)(cfg)

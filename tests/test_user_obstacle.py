@@ -36,7 +36,7 @@ def user():
 def quiet_cfg(task: str, n: int = N):
     cfg, _ = task_registry.make_cfgs(task)
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     return cfg
 

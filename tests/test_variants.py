@@ -27,7 +27,7 @@ from tests.test_teacher import D, DummyEnv, L, train_cfg
 EXPECTED = {
     "go2_traverse_wo_rv": (
         "go2_traverse",
-        {"rewards.scales.goal_velocity", "rewards.scales.tracking_lin_vel"},
+        {"rewards.goal_velocity.weight", "rewards.tracking_lin_vel.weight", "rewards.tracking_lin_vel.sigma"},
         {"runner.experiment_name"},
     ),
     "go2_traverse_wo_col": (
@@ -97,8 +97,8 @@ def test_variant_differs_from_ours_only_where_the_paper_removes(task):
 
 def test_wo_rv_swaps_the_heading_constrained_reward_for_plain_tracking():
     (env_v, _), (env_o, _) = task_registry.make_cfgs("go2_traverse_wo_rv"), task_registry.make_cfgs("go2_traverse")
-    ours = resolve_reward_terms(class_to_dict(env_o.rewards.scales), 0.02, class_to_dict(env_o.rewards.params))
-    variant = resolve_reward_terms(class_to_dict(env_v.rewards.scales), 0.02, class_to_dict(env_v.rewards.params))
+    ours = resolve_reward_terms(class_to_dict(env_o.rewards), 0.02)
+    variant = resolve_reward_terms(class_to_dict(env_v.rewards), 0.02)
     assert "goal_velocity" in ours and "tracking_lin_vel" not in ours
     assert "goal_velocity" not in variant and "tracking_lin_vel" in variant
     assert variant["tracking_lin_vel"][1] == ours["goal_velocity"][1]  # same weight

@@ -2,22 +2,20 @@
 
 Subclass a config and override only what differs::
 
-    class MyCfg(LeggedRobotCfg):
-        class rewards(LeggedRobotCfg.rewards):
-            class scales(LeggedRobotCfg.rewards.scales):
-                collision = -10.0
+    class MyCfg(Go2Cfg):
+        class rewards(Go2Cfg.rewards):
+            class collision(Go2Cfg.rewards.collision):
+                weight = -10.0
 
-A fresh instance is built per env (see ``legged_traverse.utils.config.instantiate``), so edits never leak.
+Every term (reward, observation, termination, event) is one group of its own that holds all its settings
+(``envs/terms.py``); ``None`` turns it off. A robot's facts (model, bodies, pose, gains) are its module's
+(``legged_traverse/robots/``), not a task's. A fresh instance is built per env (see
+``legged_traverse.utils.config.instantiate``), so edits never leak.
 """
 
 from __future__ import annotations
 
 import math
-import os
-
-from legged_traverse.utils.config import moved_key, switched_key
-
-RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "resources")
 
 
 class LeggedRobotCfg:
@@ -51,14 +49,13 @@ class LeggedRobotCfg:
         base_vel_reset = 0.5  # reset base linear/angular velocity ~ U(-v, v)
 
     class control:
-        stiffness = 20.0  # PD kp of the position actuators [N m / rad]
-        damping = 0.5  # PD kd [N m s / rad]
+        stiffness: dict[str, float] = {}  # joint name -> PD kp [N m/rad], every actuated joint (the robot's)
+        damping: dict[str, float] = {}  # joint name -> PD kd [N m s/rad]
         action_scale = 0.25  # target = default + scale * action
+        clip_actions = 100.0  # actions are clipped to +-this before the scale
         decimation = 4  # physics steps per policy step
-        # The PD law, legged_gym's by default: tau = clip(kp (q* - q) - kd qd, -tau_max, tau_max) every physics step,
-        # from an unclamped target q* and the model's per-joint torque limits (actuator forcerange). True clamps q* to
-        # the joint range first (the position actuators' ctrlrange): the law of policies trained before 2026-12-16,
-        # which caps e.g. the Go2 knee's extension torque far below its limit; their env_cfg.json records it.
+        # legged_gym's law, tau = clip(kp (q* - q) - kd qd, +-tau_max), from an unclamped q* (sim/actuators.py). True
+        # clamps q* to the joint range first: the law of the policies trained before 2026-12-16 (their env_cfg.json).
         clamp_targets_to_joint_range = False
 
     class asset:
@@ -94,52 +91,74 @@ class LeggedRobotCfg:
             max_vel_xy = 1.0  # [m/s]
 
     class rewards:
-        class scales:
-            termination = -0.0
-            tracking_lin_vel = 1.0
-            tracking_ang_vel = 0.5
-            lin_vel_z = -2.0
-            ang_vel_xy = -0.05
-            orientation = -0.0
-            torques = -0.0002
-            dof_vel = -0.0
-            dof_acc = -2.5e-7
-            base_height = -0.0
-            feet_air_time = 1.0
-            collision = -1.0
-            action_rate = -0.01
-            stand_still = -0.0
-            dof_pos_limits = -0.0
+        """Reward terms (``envs/rewards.py`` and the task's), one group each: its ``weight`` and its parameters.
 
-        class params:
-            """Each term's keyword parameters, by term name (the term's scale is in ``scales``).
-
-            Every parameter a term takes must be given here, for the terms with a non-zero scale.
-            """
-
-            class tracking_lin_vel:
-                sigma = 0.25
-
-            class tracking_ang_vel:
-                sigma = 0.25
-
-            class feet_air_time:
-                target = 0.5  # [s]
-
-            class feet_clearance:
-                target = 0.08  # [m] height of a swinging foot's centre
-
-            class base_height:
-                target = 0.3  # [m]
-
-            class collision_force:
-                saturation = 20.0  # [N] a penalised link's contact force at which the term counts 1
+        The env adds ``weight * dt * term`` every step; a weight of 0, or ``None`` for the group, turns a term off
+        (CLI: ``--set env.rewards.feet_clearance.weight=-1.0``, ``--set env.rewards.collision=None``).
+        """
 
         only_positive_rewards = True  # clip the summed reward at zero (helps early training)
         soft_dof_pos_limit = 0.9  # fraction of the joint range before dof_pos_limits penalises (the env's soft limits)
 
+        class termination:
+            weight = -0.0
+
+        class tracking_lin_vel:
+            weight = 1.0
+            sigma = 0.25
+
+        class tracking_ang_vel:
+            weight = 0.5
+            sigma = 0.25
+
+        class lin_vel_z:
+            weight = -2.0
+
+        class ang_vel_xy:
+            weight = -0.05
+
+        class orientation:
+            weight = -0.0
+
+        class torques:
+            weight = -0.0002
+
+        class dof_vel:
+            weight = -0.0
+
+        class dof_acc:
+            weight = -2.5e-7
+
+        class base_height:
+            weight = -0.0
+            target = 0.3  # [m]
+
+        class feet_air_time:
+            weight = 1.0
+            target = 0.5  # [s]
+
+        class collision:
+            weight = -1.0
+
+        class action_rate:
+            weight = -0.01
+
+        class stand_still:
+            weight = -0.0
+
+        class dof_pos_limits:
+            weight = -0.0
+
+        class feet_clearance:
+            weight = 0.0  # not in legged_gym's defaults
+            target = 0.08  # [m] height of a swinging foot's centre
+
+        class collision_force:
+            weight = 0.0  # not in legged_gym's defaults
+            saturation = 20.0  # [N] a penalised link's contact force at which the term counts 1
+
     class terminations:
-        """Terms that end an episode (``envs/terminations.py`` and the task's own), each a group of its parameters.
+        """Terms that end an episode (``envs/terminations.py`` and the task's), each a group of its parameters.
 
         ``None`` turns an inherited term off. Each logs the share of finished episodes it ended under ``Episode/``.
         """
@@ -153,38 +172,64 @@ class LeggedRobotCfg:
         class tilt:
             max_gravity_z = -0.5  # gravity's z in the base frame above this: tilted past 60°
 
-    class normalization:
-        class obs_scales:
-            lin_vel = 2.0
-            ang_vel = 0.25
-            dof_pos = 1.0
-            dof_vel = 0.05
-
-        clip_observations = 100.0
-        clip_actions = 100.0
-
-    class noise:
-        add_noise = True
-        noise_level = 1.0
-
-        class noise_scales:  # uniform noise half-width per observation term, before the term's scale
-            dof_pos = 0.01
-            dof_vel = 1.5
-            lin_vel = 0.1
-            ang_vel = 0.2
-            gravity = 0.05
-
     class observations:
-        """Each list is an observation group of named terms (see envs/observations.py)."""
+        """Observation terms (``envs/observations.py`` and the task's) and the groups that list them."""
 
-        policy = ["base_ang_vel", "projected_gravity", "commands", "dof_pos", "dof_vel", "actions"]
-        privileged = ["friction", "added_mass", "com_displacement", "motor_strength"]
-        base_velocity = ["base_lin_vel"]  # true base velocity: a label group, no actor reads it
         noisy_groups = ["policy"]  # groups that get sensor noise
+        add_noise = True
+        noise_level = 1.0  # x every term's noise
+        clip = 100.0  # every term is clipped to +-this after its scale (or to its own: observations.terms.<name>.clip)
         history_length = 0  # > 0: a "history" group of the last K policy observations, oldest first, flattened
 
-        class params:
-            """Each observation term's keyword parameters, by term name, for the terms that take any."""
+        class groups:
+            """Each list is an observation group: its terms' names, in order (the policy's input layout)."""
+
+            policy = ["base_ang_vel", "projected_gravity", "commands", "dof_pos", "dof_vel", "actions"]
+            privileged = ["friction", "added_mass", "com_displacement", "motor_strength"]
+            base_velocity = ["base_lin_vel"]  # true base velocity: a label group, no actor reads it
+
+        class terms:
+            """One group per term: its ``scale``, ``noise``, ``clip`` and parameters (``None``: out of every group).
+
+            ``scale`` defaults to 1 (one per column allowed); ``noise`` is a uniform half-width before the scale, in
+            noisy groups only (default 0); ``clip`` defaults to ``observations.clip``.
+            """
+
+            class base_ang_vel:
+                scale = 0.25
+                noise = 0.2  # [rad/s]
+
+            class projected_gravity:
+                noise = 0.05
+
+            class commands:
+                scale = [2.0, 2.0, 0.25]  # v_x, v_y, yaw rate: legged_gym's lin_vel and ang_vel scales
+
+            class dof_pos:
+                scale = 1.0
+                noise = 0.01  # [rad]
+
+            class dof_vel:
+                scale = 0.05
+                noise = 1.5  # [rad/s]
+
+            class actions:
+                """The last clipped actions."""
+
+            class friction:
+                """The friction draw (events.friction): privileged."""
+
+            class added_mass:
+                """The base-mass draw (events.added_mass): privileged."""
+
+            class com_displacement:
+                """The centre-of-mass draw (events.com_displacement): privileged."""
+
+            class motor_strength:
+                """The motor-strength draw (events.motor_strength): privileged."""
+
+            class base_lin_vel:
+                """The true base velocity [m/s]: the velocity estimator's label."""
 
     class sim:
         dt = 0.005
@@ -197,25 +242,6 @@ class LeggedRobotCfg:
         # on CUDA devices. Off until tests/test_step_graph.py's GPU comparison with the eager step has run on a card.
         cuda_graph_step = False
         overflow_check_interval = 24  # env steps between reads of the overflow flags (a host sync)
-
-
-# Reward parameters that were settings of the rewards group before they became the terms' own (rewards.params).
-moved_key("rewards.tracking_sigma", "rewards.params.tracking_lin_vel.sigma", "rewards.params.tracking_ang_vel.sigma")
-moved_key("rewards.feet_air_time_target", "rewards.params.feet_air_time.target")
-moved_key("rewards.feet_clearance_target", "rewards.params.feet_clearance.target")
-moved_key("rewards.base_height_target", "rewards.params.base_height.target")
-moved_key("rewards.collision_force_saturation", "rewards.params.collision_force.saturation")
-
-# Domain randomisation and pushes were the legged_gym ``domain_rand`` group before they became event terms (events).
-for _name in ("friction", "added_mass", "com_displacement", "motor_strength"):
-    moved_key(f"domain_rand.{_name}_range", f"events.{_name}.range")
-moved_key("domain_rand.push_interval_s", "events.push.interval_s")
-moved_key("domain_rand.max_push_vel_xy", "events.push.max_vel_xy")
-switched_key("domain_rand.randomize_friction", "events.friction")
-switched_key("domain_rand.randomize_base_mass", "events.added_mass")
-switched_key("domain_rand.randomize_com", "events.com_displacement")
-switched_key("domain_rand.randomize_motor_strength", "events.motor_strength")
-switched_key("domain_rand.push_robots", "events.push")
 
 
 class LeggedRobotCfgPPO:

@@ -15,7 +15,8 @@ Constants come along (index tensors, nominal values): a state is restored only i
 from the same config (every setting, ``env.num_envs`` included), where they are equal anyway. Another config means
 other constants, other buffers or another course: :func:`restore` then changes nothing and says why, and the env keeps
 the fresh episodes it was built with. Restored tensors are copied into the env's own buffers where shapes match, so
-views and captured graphs keep pointing at live memory. Random generators are the runner's to keep (torch, CUDA,
+views and captured graphs keep pointing at live memory. A state saved by earlier code is read in today's config keys
+and attribute names (:mod:`legged_traverse.utils.legacy_keys`). Random generators are the runner's to keep (torch, CUDA,
 numpy); no Warp generator is used.
 """
 
@@ -28,6 +29,7 @@ from typing import Any
 import torch
 from tensordict import TensorDict
 
+from legged_traverse.utils import legacy_keys
 from legged_traverse.utils.config import class_to_dict, differences
 
 VERSION = 1
@@ -137,7 +139,7 @@ def restore(env, state: dict) -> str | None:
     if why is not None:
         return why
     env.sim.load_state_dict(state["sim"])
-    _put_attributes(env, state["attributes"], env.device)
+    _put_attributes(env, legacy_keys.current_attributes(dict(state["attributes"])), env.device)
     for name, saved in state["parts"].items():
         _put_attributes(getattr(env, name), saved, env.device)
     return None

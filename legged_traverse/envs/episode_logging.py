@@ -67,9 +67,8 @@ class EpisodeLogging:
         names = [f"rew_{k}" for k in self.reward_terms]
         values = [self.episode_reward_sums / self.max_episode_length_s]
         if self.termination_terms:
-            terms = [term for term, _ in self.termination_terms.values()]
-            names += [term.episode_key for term in terms]
-            values.append(torch.stack([getattr(self, term.buffer) for term in terms], dim=1).float())
+            names += [b.term.episode_key for b in self.termination_terms.values()]
+            values.append(self.termination_fired.float())
         if not names:
             return []
         return [([names], finished.unsqueeze(0), torch.cat(values, dim=1) if len(values) > 1 else values[0])]

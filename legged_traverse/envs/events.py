@@ -1,7 +1,7 @@
 """Event terms: what the env does to the worlds at a reset or on a timer (domain randomisation, pushes).
 
 The config's ``events`` group lists the events in use, each as a group of its keyword parameters (``None`` turns an
-inherited event off). An event is registered once under a name with its mode:
+inherited event off). An event is registered once under a name with its mode (``@event(mode=...)``):
 
 - ``"reset"``: run at every reset for the envs being reset (e.g. a new friction draw);
 - ``"interval"``: run on a per-env timer of ``interval_s`` seconds (a setting of its group, read by the env, not a
@@ -12,8 +12,9 @@ An event is ``fn(s, envs, **params)``: ``envs`` is a boolean mask over all envs,
 envs and kept for the masked ones, so no count reaches the host. Events run in the order they were registered, not in
 the config's order, so a config that lists them differently draws the same random stream.
 
-The randomisation draws are kept by the env (``dr_*`` buffers, nominal while an event is off) and exposed as the
-``privileged`` observation group. Tasks register their own events with :func:`event`.
+An event that draws a quantity the policy's critic observes keeps it in ``env.dr[<event name>]`` (e.g.
+``env.dr["friction"]``), which holds the ``nominal`` value the event registered while the event is off; the
+``privileged`` observation terms read it. Tasks register their own events with :func:`event`.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 import torch
 
 from legged_traverse.envs.commands import uniform
-from legged_traverse.envs.terms import TermRegistry, bind_params
+from legged_traverse.envs.terms import TermRegistry
 from legged_traverse.utils.host_syncs import put_rows
 
 MODES = ("reset", "interval")
@@ -38,11 +39,23 @@ class EventTerm:
         fn: ``fn(s, envs, **params) -> None``; ``envs`` is a bool mask of shape (num_envs,).
         mode: ``"reset"`` or ``"interval"``.
         check: ``check(params, where)`` raises ValueError for parameters the event cannot use (``None``: no check).
+        nominal: ``nominal(n, num_actions, device)``: the value of the event's draw in ``env.dr`` while the event is
+            off (``None``: the event keeps no draw).
     """
 
     fn: Callable[..., None]
     mode: str
     check: Callable[[dict, str], None] | None = None
+    nominal: Callable[[int, int, torch.device], torch.Tensor] | None = None
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"event mode must be one of {MODES}, got {self.mode!r}")
+
+    @property
+    def settings(self) -> tuple[str, ...]:
+        """What the env reads of the event's config group itself: an interval event's ``interval_s``."""
+        return ("interval_s",) if self.mode == "interval" else ()
 
 
 @dataclass(frozen=True)
@@ -62,24 +75,8 @@ class BoundEvent:
     interval: int = 0
 
 
-EVENTS: TermRegistry[EventTerm] = TermRegistry("event")
-
-
-def event(mode: str, check: Callable[[dict, str], None] | None = None) -> Callable:
-    """Decorator: register the function as the event of the same name.
-
-    Raises:
-        ValueError: an unknown mode.
-        DuplicateTermError: if the name is taken.
-    """
-    if mode not in MODES:
-        raise ValueError(f"event mode must be one of {MODES}, got {mode!r}")
-
-    def register(fn: Callable[..., None]) -> Callable[..., None]:
-        EVENTS.add(fn.__name__, EventTerm(fn, mode, check))
-        return fn
-
-    return register
+EVENTS: TermRegistry[EventTerm] = TermRegistry("event", EventTerm, leading=2)
+event = EVENTS.register  # ``@event(mode="reset" | "interval", check=..., nominal=...)``: register the function
 
 
 def resolve_event_terms(spec: dict[str, dict | None], policy_dt: float) -> list[BoundEvent]:
@@ -89,33 +86,26 @@ def resolve_event_terms(spec: dict[str, dict | None], policy_dt: float) -> list[
         KeyError: an unknown event, or parameters missing or unknown.
         ValueError: parameters the event cannot use (e.g. a reversed range, a non-positive interval).
     """
-    EVENTS.lookup(spec, "events")
-    bound = []
-    for name, term in EVENTS.items():
-        if spec.get(name) is None:
-            continue
-        params, where, interval = dict(spec[name]), f"events.{name}", 0
-        if term.mode == "interval":
-            if "interval_s" not in params:
+    bound = EVENTS.resolve(spec, "events")
+    events = []
+    for name in [n for n in EVENTS if n in bound]:
+        b, where, interval = bound[name], f"events.{name}", 0
+        if b.term.mode == "interval":
+            if "interval_s" not in b.settings:
                 raise KeyError(f"{where}: missing setting 'interval_s' (seconds between firings)")
-            interval_s = float(params.pop("interval_s"))
+            interval_s = float(b.settings["interval_s"])
             if not interval_s > 0.0:
                 raise ValueError(f"{where}.interval_s must be positive, got {interval_s}")
             interval = max(1, int(round(interval_s / policy_dt)))
-        if term.check is not None:
-            term.check(params, where)
-        bound.append(BoundEvent(name, bind_params(term.fn, params, where, leading=2), term.mode, interval))
-    return bound
+        if b.term.check is not None:
+            b.term.check(b.params, where)
+        events.append(BoundEvent(name, b.fn, b.term.mode, interval))
+    return events
 
 
 def nominal_draws(n: int, num_actions: int, device) -> dict[str, torch.Tensor]:
-    """The ``dr_*`` buffers' values with every randomisation off: friction x1, 0 kg, 0 m, strength 1."""
-    return {
-        "dr_friction": torch.ones(n, device=device),
-        "dr_added_mass": torch.zeros(n, device=device),
-        "dr_com_displacement": torch.zeros(n, 3, device=device),
-        "dr_motor_strength": torch.ones(n, num_actions, device=device),
-    }
+    """``env.dr`` with every randomisation off: each registered draw's nominal value, by event name."""
+    return {name: e.nominal(n, num_actions, device) for name, e in EVENTS.items() if e.nominal is not None}
 
 
 def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
@@ -134,36 +124,34 @@ def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
 
 
 # ---------------------------------------------------------------------------------------------- reset events
-@event("reset", check=range_check(0.0))
+@event(mode="reset", check=range_check(0.0), nominal=lambda n, a, dev: torch.ones(n, device=dev))
 def friction(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale every geom's sliding friction by one draw per env from ``range`` (x nominal)."""
-    put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr_friction)
-    put_rows(envs, s.nominal_friction * s.dr_friction.unsqueeze(1), s.sim.model_view("geom_friction")[:, :, 0])
+    put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr["friction"])
+    put_rows(envs, s.nominal_friction * s.dr["friction"].unsqueeze(1), s.sim.model_view("geom_friction")[:, :, 0])
 
 
-@event("reset", check=range_check())
+@event(mode="reset", check=range_check(), nominal=lambda n, a, dev: torch.zeros(n, device=dev))
 def added_mass(s, envs: torch.Tensor, range: list[float]) -> None:
     """Add one draw per env from ``range`` [kg] to the base's mass."""
-    put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr_added_mass)
-    put_rows(envs, s.nominal_base_mass + s.dr_added_mass, s.sim.model_view("body_mass")[:, s.base_body])
+    put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr["added_mass"])
+    put_rows(envs, s.nominal_base_mass + s.dr["added_mass"], s.sim.model_view("body_mass")[:, s.base_body])
 
 
-@event("reset", check=range_check())
+@event(mode="reset", check=range_check(), nominal=lambda n, a, dev: torch.zeros(n, 3, device=dev))
 def com_displacement(s, envs: torch.Tensor, range: list[float]) -> None:
     """Move the base's centre of mass by a draw per env and axis from ``range`` [m]."""
-    put_rows(envs, uniform(*range, s.num_envs, 3, device=s.device), s.dr_com_displacement)
-    put_rows(envs, s.nominal_base_ipos + s.dr_com_displacement, s.sim.model_view("body_ipos")[:, s.base_body])
+    put_rows(envs, uniform(*range, s.num_envs, 3, device=s.device), s.dr["com_displacement"])
+    put_rows(envs, s.nominal_base_ipos + s.dr["com_displacement"], s.sim.model_view("body_ipos")[:, s.base_body])
 
 
-@event("reset", check=range_check(0.0))
+@event(mode="reset", check=range_check(0.0), nominal=lambda n, a, dev: torch.ones(n, a, device=dev))
 def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale each motor's PD gains (the whole PD torque, kp and kd) by a draw per env and motor from ``range``."""
-    put_rows(envs, uniform(*range, s.num_envs, s.num_actions, device=s.device), s.dr_motor_strength)
-    kp, kd, strength = s.cfg.control.stiffness, s.cfg.control.damping, s.dr_motor_strength
-    gain, bias = s.sim.model_view("actuator_gainprm")[:, :, 0], s.sim.model_view("actuator_biasprm")
-    put_rows(envs, kp * strength, gain)
-    put_rows(envs, -kp * strength, bias[:, :, 1])
-    put_rows(envs, -kd * strength, bias[:, :, 2])
+    put_rows(envs, uniform(*range, s.num_envs, s.num_actions, device=s.device), s.dr["motor_strength"])
+    strength = s.dr["motor_strength"]
+    put_rows(envs, s.joint_kp * strength, s.sim.model_view("actuator_gainprm")[:, :, 0])
+    put_rows(envs, strength.unsqueeze(2) * s.pd_bias, s.sim.model_view("actuator_biasprm")[:, :, 1:3])
 
 
 # ------------------------------------------------------------------------------------------- interval events
@@ -173,7 +161,7 @@ def push_velocity(n: int, max_vel_xy: float, device) -> torch.Tensor:
     return uniform(-reach, reach, n, 2, device=device)
 
 
-@event("interval")
+@event(mode="interval")
 def push(s, envs: torch.Tensor, max_vel_xy: float) -> None:
     """Set the base's planar velocity of the envs due to a kick (:func:`push_velocity`) [m/s]."""
     kick = push_velocity(s.num_envs, max_vel_xy, s.device)

@@ -19,12 +19,12 @@ from legged_traverse.envs import commands as cmd_fns
 from legged_traverse.envs import env_state, events
 from legged_traverse.envs.episode_logging import EpisodeLogging
 from legged_traverse.envs.model_indices import index_model
-from legged_traverse.envs.observations import ObservationGroup
+from legged_traverse.envs.observations import ObservationGroup, make_groups
 from legged_traverse.envs.rewards import format_reward_table, resolve_reward_terms
 from legged_traverse.envs.running_log import RunningLog
 from legged_traverse.envs.step_graph import StepGraph
 from legged_traverse.envs.terminations import resolve_termination_terms
-from legged_traverse.sim.actuators import apply_pd_law
+from legged_traverse.sim.actuators import apply_pd_law, per_actuator
 from legged_traverse.sim.scene import FLOOR_GEOM, Scene, build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.utils.config import class_to_dict
@@ -75,15 +75,15 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self._init_indices()
         check_added_mass(cfg, self.nominal_base_mass)  # the base keeps a positive mass
         self._init_buffers()
-        self.reward_terms = resolve_reward_terms(
-            class_to_dict(cfg.rewards.scales), self.policy_dt, class_to_dict(cfg.rewards.params)
-        )
+        self.reward_terms = resolve_reward_terms(class_to_dict(cfg.rewards), self.policy_dt)
         self._reward_scales = torch.tensor([scale for _, scale in self.reward_terms.values()], device=self.device)
         # (n, terms): each term's scaled reward summed over the episode so far; episode_sums gives it by name
         self.episode_reward_sums = torch.zeros(self.num_envs, len(self.reward_terms), device=self.device)
         if verbose:
             print(format_reward_table(self.reward_terms, self.policy_dt))
-        self.obs_groups = self._make_observation_groups()
+        self.history_length = int(cfg.observations.history_length)
+        self.history = None  # (num_envs, history_length, policy_dim), filled on first use
+        self.obs_groups: dict[str, ObservationGroup] = make_groups(cfg)
 
         self.reset_idx(torch.arange(self.num_envs, device=self.device))
         self._read_physics_state()
@@ -101,10 +101,6 @@ class LeggedRobot(EpisodeLogging, VecEnv):
             )
         if self.cfg.control.decimation < 1:
             raise ValueError(f"control.decimation must be at least 1, got {self.cfg.control.decimation}")
-        if int(getattr(self.cfg.observations, "history_length", 0)) < 0:
-            raise ValueError(
-                f"observations.history_length must be non-negative, got {self.cfg.observations.history_length}"
-            )
 
     def batched_fields(self) -> tuple[str, ...]:
         """Model fields that get one copy per world. Subclasses add theirs (e.g. obstacle geometry)."""
@@ -119,10 +115,11 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         return scene
 
     def _configure_model(self, m: mujoco.MjModel) -> None:
-        """Task settings that live in the model: floor friction and the PD law of the actuators."""
-        c = self.cfg
-        m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM), 0] = c.terrain.friction
-        apply_pd_law(m, c.control.stiffness, c.control.damping, c.control.clamp_targets_to_joint_range)
+        """Task settings that live in the model: floor friction and the PD law of the actuators (gains per joint)."""
+        c = self.cfg.control
+        m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM), 0] = self.cfg.terrain.friction
+        kp, kd = per_actuator(m, c.stiffness, "control.stiffness"), per_actuator(m, c.damping, "control.damping")
+        apply_pd_law(m, kp, kd, c.clamp_targets_to_joint_range)
 
     def _init_indices(self) -> None:
         index_model(self)
@@ -155,8 +152,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self.running_log = RunningLog(dev)
         self.log_interval, self._steps_since_booking = 1, 0
         self.extras: dict = {"time_outs": self.time_out_buf, "log": {}}
-        for name, nominal in events.nominal_draws(n, a, dev).items():  # dr_friction, ...: the privileged group
-            setattr(self, name, nominal)
+        self.dr = events.nominal_draws(n, a, dev)  # each event's draw by name (dr["friction"]): the privileged group
         self.event_terms = events.resolve_event_terms(class_to_dict(self.cfg.events), self.policy_dt)
         self.reset_events = [e for e in self.event_terms if e.mode == "reset"]
         self.interval_events = [e for e in self.event_terms if e.mode == "interval"]
@@ -170,9 +166,8 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self._qpos_start[:, self.qpos_idx] = self.default_dof_pos
         self.safe_qpos = self._qpos_start  # where a non-finite world is put back
         self.termination_terms = resolve_termination_terms(class_to_dict(self.cfg.terminations))
-        for term, _ in self.termination_terms.values():  # each term's latest result, e.g. tilt_fall_buf
-            setattr(self, term.buffer, z(n, dtype=torch.bool))
-        self._time_out_terms = torch.tensor([t.time_out for t, _ in self.termination_terms.values()], device=dev)
+        self._time_out_terms = torch.tensor([b.term.time_out for b in self.termination_terms.values()], device=dev)
+        self._keep_termination_results(z(n, len(self.termination_terms), dtype=torch.bool))
         self.resample_interval = max(1, int(round(self.cfg.commands.resampling_time / self.policy_dt)))
         c, init = self.cfg.commands, self.cfg.init_state
         self.command_sampler = cmd_fns.CommandSampler(c.ranges, c.small_command_threshold, dev)
@@ -181,21 +176,6 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self._draw_low = torch.cat([self.command_sampler.low, full(a, lo), full(6, -v)])
         self._draw_span = torch.cat([self.command_sampler.span, full(a, hi - lo), full(6, 2 * v)])
         self._fresh: torch.Tensor | None = None  # this step's draws (_fresh_draws), made at most once per step
-
-    def _make_observation_groups(self) -> dict[str, ObservationGroup]:
-        spec = class_to_dict(self.cfg.observations)
-        noisy = set(spec.pop("noisy_groups", []))
-        self.history_length = int(spec.pop("history_length", 0))
-        spec.pop("params", None)  # the terms' parameters, which each group binds
-        unknown = sorted(noisy - set(spec))
-        if unknown:
-            raise KeyError(f"observations.noisy_groups names unknown groups {unknown}")
-        if self.history_length and "policy" not in spec:
-            raise KeyError("observations.history_length needs a 'policy' group to stack")
-        self.history = None  # (num_envs, history_length, policy_dim), filled on first use
-        return {
-            name: ObservationGroup(name, list(terms), self.cfg, noisy=name in noisy) for name, terms in spec.items()
-        }
 
     # ================================================================== VecEnv
     def get_observations(self) -> TensorDict:
@@ -212,7 +192,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         Returns:
             ``(observations, rewards, dones, extras)``: rsl-rl's VecEnv step tuple.
         """
-        clip = self.cfg.normalization.clip_actions
+        clip = self.cfg.control.clip_actions
         torch.clip(actions.to(self.device), -clip, clip, out=self.actions)
         torch.add(self.default_dof_pos, self.actions * self.cfg.control.action_scale, out=self.sim.ctrl)
         self.sim.step()
@@ -371,20 +351,23 @@ class LeggedRobot(EpisodeLogging, VecEnv):
             e.fn(self, due)
 
     def _check_termination(self) -> None:
-        """Evaluate every termination term (``cfg.terminations``) into its buffer.
+        """Evaluate every termination term (``cfg.terminations``) into ``termination_fired`` (n, terms).
 
         An episode ends where any fires or the physics went non-finite, as a time-out where only time-out terms fire.
-        Each term's buffer (e.g. ``tilt_fall_buf``) is a column of ``termination_fired`` (n, terms).
+        ``termination_results[name]`` is the column of the term ``name``.
         """
         if not self.termination_terms:
             self.reset_buf = self.nonfinite_buf.clone()
             self.time_out_buf = torch.zeros_like(self.reset_buf)
             return
-        self.termination_fired = torch.stack([fn(self) for _, fn in self.termination_terms.values()], dim=1)
-        for (term, _), fired in zip(self.termination_terms.values(), self.termination_fired.unbind(1), strict=True):
-            setattr(self, term.buffer, fired)
+        self._keep_termination_results(torch.stack([b.fn(self) for b in self.termination_terms.values()], dim=1))
         self.reset_buf = self.termination_fired.any(dim=1) | self.nonfinite_buf
         self.time_out_buf = (self.termination_fired & self._time_out_terms).any(dim=1)
+
+    def _keep_termination_results(self, fired: torch.Tensor) -> None:
+        """``fired`` (n, terms) is this step's terminations; ``termination_results`` its columns by name (views)."""
+        self.termination_fired = fired
+        self.termination_results = dict(zip(self.termination_terms, fired.unbind(1), strict=True))
 
     def _compute_reward(self) -> None:
         """Every reward term, scaled and summed into ``rew_buf`` and into the episode sums, in a few batched ops."""

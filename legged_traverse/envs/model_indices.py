@@ -1,8 +1,8 @@
 """What an env reads from its model once: joint, link and sensor indices, nominal values, limits.
 
 Tasks and terms read these as env attributes (``qpos_idx``, ``feet_idx``, ``penalized_idx``, ``default_dof_pos``,
-``dof_pos_soft_limits``, ``nominal_base_mass`` ...); the underscored selectors are the same selections as slices
-where the model lays them out consecutively (views: no kernel per read).
+``dof_pos_soft_limits``, ``nominal_base_mass``, the PD gains ``joint_kp`` ...); the underscored selectors are the
+same selections as slices where the model lays them out consecutively (views: no kernel per read).
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import mujoco
 import torch
 
+from legged_traverse.sim.actuators import actuator_joints
 from legged_traverse.sim.warp_sim import body_ids
 from legged_traverse.utils.views import selector
 
@@ -25,7 +26,7 @@ def index_model(env) -> None:
     if m.nu != env.num_actions:
         raise ValueError(f"the model has {m.nu} actuators but env.num_actions = {env.num_actions}")
     act_joints = m.actuator_trnid[:, 0]
-    env.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(j)) for j in act_joints]
+    env.joint_names = actuator_joints(m)
     env.qpos_idx = torch.tensor(m.jnt_qposadr[act_joints], device=dev, dtype=torch.long)
     env.qvel_idx = torch.tensor(m.jnt_dofadr[act_joints], device=dev, dtype=torch.long)
     unknown = sorted(set(c.init_state.default_joint_angles) - set(env.joint_names))
@@ -61,6 +62,9 @@ def index_model(env) -> None:
     env.nominal_base_mass = float(m.body_mass[env.base_body])
     env.nominal_base_ipos = torch.tensor(m.body_ipos[env.base_body], device=dev, dtype=torch.float)
     env.nominal_friction = torch.tensor(m.geom_friction[:, 0], device=dev, dtype=torch.float)
+    # the PD law as the model holds it (per actuator): kp, and the bias row (-kp, -kd) that motor strength scales
+    env.joint_kp = torch.tensor(m.actuator_gainprm[:, 0], device=dev, dtype=torch.float)
+    env.pd_bias = torch.tensor(m.actuator_biasprm[:, 1:3], device=dev, dtype=torch.float)
     # the same selections as slices where consecutive (views: no kernel per read)
     env._dof_q, env._dof_v = selector(env.qpos_idx, dev), selector(env.qvel_idx, dev)
     env._penalized, env._feet = selector(env.penalized_idx, dev), selector(env.feet_idx, dev)

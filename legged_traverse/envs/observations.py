@@ -1,126 +1,191 @@
 """Observation terms and groups.
 
-An observation group (``policy``, ``privileged``, …) is a list of named terms in the config. Each term is a pure
-function of the env state with its own scale (from ``normalization.obs_scales``) and noise (from
-``noise.noise_scales``), so a group's layout, scaling and noise all follow from its list of names — there are no
-hard-coded index ranges. A term that takes parameters, ``fn(s, **params)``, gets them from
-``observations.params.<term>`` (bound once, as a reward's are). Tasks register their own terms with
-:func:`observation` (e.g. the traverse task's collision labels in
+An observation term is a pure function of the env state; its config is the group ``observations.terms.<name>``,
+which holds everything about it: its ``scale`` (one number, or one per column; default 1), its ``noise`` (the
+half-width of uniform sensor noise before the scale, in noisy groups only; default 0), its ``clip`` (default
+``observations.clip``) and the function's keyword parameters. ``None`` turns a term off: it leaves every group.
+An observation group (``policy``, ``privileged``, …) is a list of term names in ``observations.groups``, so a group's
+layout, scaling and noise all follow from its list of names — there are no hard-coded index ranges. Tasks register
+their own terms with ``@observation`` (e.g. the traverse task's collision labels in
 ``legged_traverse/tasks/traverse/observations.py``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
-
 import torch
 
-from legged_traverse.envs.terms import TermRegistry, bind_params
+from legged_traverse.envs.terms import BoundTerm, TermRegistry
 from legged_traverse.utils.config import class_to_dict
 
-
-@dataclass(frozen=True)
-class ObsTerm:
-    """One observation term.
-
-    Attributes:
-        fn: ``fn(s, **params) -> Tensor`` of shape (num_envs, dim), unscaled.
-        scale_key: Name in ``normalization.obs_scales``, or one name per column (``None``: scale 1).
-        noise_key: Name in ``noise.noise_scales`` (``None``: noise-free).
-    """
-
-    fn: Callable[..., torch.Tensor]
-    scale_key: str | tuple[str, ...] | None = None
-    noise_key: str | None = None
-
-
-OBS_TERMS: TermRegistry[ObsTerm] = TermRegistry("observation")
-
-
-def observation(name: str, fn: Callable[..., torch.Tensor], scale_key=None, noise_key=None) -> ObsTerm:
-    """Register the observation term ``name`` (see :class:`ObsTerm`); a task module calls this for its own terms.
-
-    Raises:
-        DuplicateTermError: if ``name`` is taken.
-    """
-    return OBS_TERMS.add(name, ObsTerm(fn, scale_key, noise_key))
+OBS_TERMS: TermRegistry = TermRegistry("observation", settings=("scale", "noise", "clip"))
+observation = OBS_TERMS.register  # ``@observation``: register the function as the observation term of its name
 
 
 # proprioception
-observation("base_ang_vel", lambda s: s.base_ang_vel, "ang_vel", "ang_vel")
-observation("projected_gravity", lambda s: s.projected_gravity, None, "gravity")
-observation("commands", lambda s: s.commands[:, :3], ("lin_vel", "lin_vel", "ang_vel"))  # vx, vy, yaw rate
-observation("dof_pos", lambda s: s.dof_pos - s.default_dof_pos, "dof_pos", "dof_pos")
-observation("dof_vel", lambda s: s.dof_vel, "dof_vel", "dof_vel")
-observation("actions", lambda s: s.actions)
-# privileged physics (domain randomisation draws)
-observation("friction", lambda s: s.dr_friction.unsqueeze(1))
-observation("added_mass", lambda s: s.dr_added_mass.unsqueeze(1))
-observation("com_displacement", lambda s: s.dr_com_displacement)
-observation("motor_strength", lambda s: s.dr_motor_strength)
+@observation
+def base_ang_vel(s) -> torch.Tensor:
+    """Base angular velocity in the base frame [rad/s]."""
+    return s.base_ang_vel
+
+
+@observation
+def projected_gravity(s) -> torch.Tensor:
+    """Unit gravity in the base frame."""
+    return s.projected_gravity
+
+
+@observation
+def commands(s) -> torch.Tensor:
+    """The command: v_x, v_y [m/s] and yaw rate [rad/s]."""
+    return s.commands[:, :3]
+
+
+@observation
+def dof_pos(s) -> torch.Tensor:
+    """Joint angles less the default pose [rad]."""
+    return s.dof_pos - s.default_dof_pos
+
+
+@observation
+def dof_vel(s) -> torch.Tensor:
+    """Joint velocities [rad/s]."""
+    return s.dof_vel
+
+
+@observation
+def actions(s) -> torch.Tensor:
+    """The last actions, clipped (before the action scale)."""
+    return s.actions
+
+
+# privileged physics: the domain randomisation draws (``dr``, by event)
+@observation
+def friction(s) -> torch.Tensor:
+    """The friction factor of every geom."""
+    return s.dr["friction"].unsqueeze(1)
+
+
+@observation
+def added_mass(s) -> torch.Tensor:
+    """The mass added to the base [kg]."""
+    return s.dr["added_mass"].unsqueeze(1)
+
+
+@observation
+def com_displacement(s) -> torch.Tensor:
+    """The base's centre-of-mass shift [m]."""
+    return s.dr["com_displacement"]
+
+
+@observation
+def motor_strength(s) -> torch.Tensor:
+    """Each motor's factor on its PD gains."""
+    return s.dr["motor_strength"]
+
+
 # labels (no actor reads them)
-observation("base_lin_vel", lambda s: s.base_lin_vel)  # [m/s], unscaled: the velocity estimator's target
+@observation
+def base_lin_vel(s) -> torch.Tensor:
+    """Base linear velocity in the base frame [m/s], unscaled: the velocity estimator's target."""
+    return s.base_lin_vel
+
+
+def make_groups(cfg) -> dict[str, ObservationGroup]:
+    """The observation groups of the env config ``cfg`` (its ``observations`` group), in their order.
+
+    A term set to ``None`` leaves every group; a group all of whose terms are off is left out.
+
+    Raises:
+        KeyError: an unknown term, a group naming a term that ``observations.terms`` does not configure, a noisy
+            group that does not exist, a history without a ``policy`` group, or a term's parameters missing or unknown.
+        ValueError: a negative ``history_length``.
+    """
+    o = cfg.observations
+    spec = class_to_dict(o.terms)
+    bound = OBS_TERMS.resolve(spec, "observations.terms")
+    groups = {name: terms for name, terms in class_to_dict(o.groups).items() if terms is not None}
+    noisy = set(o.noisy_groups)
+    if sorted(noisy - set(groups)):
+        raise KeyError(f"observations.noisy_groups names unknown groups {sorted(noisy - set(groups))}")
+    made = {}
+    for name, terms in groups.items():
+        missing = [t for t in terms if t not in spec]
+        if missing:
+            raise KeyError(f"observations.groups.{name} lists {missing}, which observations.terms does not configure")
+        on = {t: bound[t] for t in terms if t in bound}
+        if on:
+            made[name] = ObservationGroup(name, on, o, noisy=name in noisy)
+    if int(o.history_length) < 0:
+        raise ValueError(f"observations.history_length must be non-negative, got {o.history_length}")
+    if int(o.history_length) and "policy" not in made:
+        raise KeyError("observations.history_length needs a 'policy' group to stack")
+    return made
 
 
 class ObservationGroup:
     """Concatenation of named terms with scale, noise and clipping.
 
     Args:
-        terms: Term names (keys of :data:`OBS_TERMS`).
-        cfg: The env config (reads ``normalization``, ``noise`` and ``observations.params``).
+        name: The group's name.
+        terms: The group's terms in order, bound (:meth:`TermRegistry.resolve`), with their settings.
+        settings: The ``observations`` config group (``add_noise``, ``noise_level``, ``clip``).
         noisy: Whether this group gets sensor noise (the policy group; never labels).
-
-    Raises:
-        KeyError: an unknown term, or a term's parameters missing or unknown.
     """
 
-    def __init__(self, name: str, terms: list[str], cfg, noisy: bool) -> None:
-        OBS_TERMS.lookup(terms, f"observation group {name!r}")
+    def __init__(self, name: str, terms: dict[str, BoundTerm], settings, noisy: bool) -> None:
         self.name = name
         self.terms = list(terms)
-        self.noisy = noisy and bool(cfg.noise.add_noise)
-        self.clip = float(cfg.normalization.clip_observations)
-        scales = cfg.normalization.obs_scales
-        noise = cfg.noise.noise_scales
-        params = class_to_dict(getattr(cfg.observations, "params", {})) or {}
-        self._fn = {t: bind_params(OBS_TERMS[t].fn, params.get(t), f"observations.params.{t}") for t in terms}
-        self._scale = {t: term_scale(scales, OBS_TERMS[t].scale_key) for t in terms}
-        self._noise = {
-            t: float(getattr(noise, OBS_TERMS[t].noise_key, 0.0)) * float(cfg.noise.noise_level)
-            if OBS_TERMS[t].noise_key and self.noisy
-            else 0.0
-            for t in terms
-        }
-        self._columns: tuple[torch.Tensor | None, torch.Tensor | None] | None = None  # on the first compute
+        self.noisy = noisy and bool(settings.add_noise)
+        level = float(settings.noise_level)
+        self._fn = {t: b.fn for t, b in terms.items()}
+        self._scale = {t: b.settings.get("scale", 1.0) for t, b in terms.items()}
+        self._noise = {t: float(b.settings.get("noise", 0.0)) * level if self.noisy else 0.0 for t, b in terms.items()}
+        self._clip = {t: float(b.settings.get("clip", settings.clip)) for t, b in terms.items()}
+        self._columns: tuple | None = None  # (scale, noise, (low, high) clip) per column, on the first compute
 
     def compute(self, s) -> torch.Tensor:
         """Shape: (num_envs, dim).
 
-        The terms are concatenated, then scaled and given noise as a whole (a few ops per group, not per term); the
-        noise of each noisy term is drawn in term order, as one draw per term would be.
+        The terms are concatenated, then scaled, given noise and clipped as a whole (a few ops per group, not per
+        term); the noise of each noisy term is drawn in term order, as one draw per term would be.
         """
         parts = [self._fn[t](s) for t in self.terms]
         x = torch.cat(parts, dim=1) if len(parts) > 1 else parts[0]
         if self._columns is None:
             self._columns = self._column_factors([p.shape[1] for p in parts], x.device)
-        scale, noise = self._columns
+        scale, noise, (low, high) = self._columns
         if scale is not None:
             x = x * scale
         if noise is not None:
             x = x + self._unit_noise(parts) * noise
-        return torch.clip(x, -self.clip, self.clip)
+        return torch.clip(x, low, high)
 
-    def _column_factors(self, dims: list[int], device) -> tuple[torch.Tensor | None, torch.Tensor | None]:
-        """Per-column scale and noise amplitude (noise x scale) of the group; ``None`` where all are 1 or 0."""
-        scale, noise = [], []
+    def _column_factors(self, dims: list[int], device) -> tuple:
+        """Per-column scale, noise amplitude (noise x scale) and clip bounds.
+
+        ``None`` where every scale is 1 or every noise 0; one number for the clip where every term has the same.
+
+        Raises:
+            ValueError: a term's scale with another number of values than the term has columns.
+        """
+        scale, noise, clip = [], [], []
         for t, d in zip(self.terms, dims, strict=True):
-            term_scale = torch.as_tensor(self._scale[t], dtype=torch.float).expand(d)
+            given = torch.as_tensor(self._scale[t], dtype=torch.float)
+            if given.dim() > 1 or given.numel() not in (1, d):
+                raise ValueError(f"observations.terms.{t}.scale has {given.numel()} values; the term has {d} columns")
+            term_scale = given.expand(d)
             scale.append(term_scale)
             noise.append(self._noise[t] * term_scale)
+            clip.append(torch.full((d,), self._clip[t]))
         scale, noise = torch.cat(scale).to(device), torch.cat(noise).to(device)
         self._zero = torch.zeros((), device=device)  # the noise-free columns' draw, expanded (a view, no kernel)
-        return (None if bool((scale == 1.0).all()) else scale), (noise if bool((noise > 0.0).any()) else None)
+        clips = set(self._clip.values())
+        high = clips.pop() if len(clips) == 1 else torch.cat(clip).to(device)
+        return (
+            None if bool((scale == 1.0).all()) else scale,
+            noise if bool((noise > 0.0).any()) else None,
+            (-high, high),
+        )
 
     def _unit_noise(self, parts: list[torch.Tensor]) -> torch.Tensor:
         """U(-1, 1) for the columns of noisy terms, 0 for the others: one draw, split term by term (n, dim)."""
@@ -136,7 +201,11 @@ class ObservationGroup:
 
     def term_scales(self) -> dict[str, float | list[float]]:
         """Each term's scale: one number, or one per column (``commands``: vx, vy, yaw rate)."""
-        return {t: v.tolist() if isinstance(v, torch.Tensor) else v for t, v in self._scale.items()}
+        return {t: [float(v) for v in s] if isinstance(s, (list, tuple)) else float(s) for t, s in self._scale.items()}
+
+    def term_clips(self) -> dict[str, float]:
+        """Each term's clip: its values are clipped to +-this after its scale."""
+        return dict(self._clip)
 
     def layout(self, s) -> list[tuple[str, int, int]]:
         """(term, start, end) column ranges of the group, for docs, export metadata and debugging."""
@@ -146,12 +215,3 @@ class ObservationGroup:
             out.append((t, start, start + d))
             start += d
         return out
-
-
-def term_scale(scales, key: str | tuple[str, ...] | None) -> float | torch.Tensor:
-    """A term's scale: 1, one ``obs_scales`` value, or a row of them (one per column)."""
-    if key is None:
-        return 1.0
-    if isinstance(key, str):
-        return float(getattr(scales, key, 1.0))
-    return torch.tensor([float(getattr(scales, k, 1.0)) for k in key])

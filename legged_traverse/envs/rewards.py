@@ -1,11 +1,10 @@
 """Reward terms: each a pure function of the env state, registered under the name used in the config.
 
 A term reads the env's state buffers (``base_lin_vel``, ``dof_pos``, ``commands``, …) and its own keyword
-parameters; it never mutates state (state such as air time is updated once per step by the env). A config line
-``rewards.scales.<name> = w`` multiplies the term by ``w * dt``; a zero scale removes the term and an unknown name is
-an error at start-up. The parameters are set next to the scale, in ``rewards.params.<name>`` (e.g.
-``rewards.params.tracking_lin_vel.sigma``), and bound once at start-up (:func:`resolve_reward_terms`); a missing or
-unknown parameter is an error there too.
+parameters; it never mutates state (state such as air time is updated once per step by the env). Its config is the
+group ``rewards.<name>``: its ``weight`` (the term is multiplied by ``weight * dt``; 0, or ``None`` for the group,
+turns it off) and its parameters (e.g. ``rewards.tracking_lin_vel.sigma``), bound once at start-up
+(:func:`resolve_reward_terms`). An unknown name, or a parameter missing or unknown, is an error there.
 
 Every function takes ``s`` (anything with the attributes it reads — the env, or a namespace in tests) and its
 parameters, and returns a tensor of shape (num_envs,).
@@ -13,58 +12,54 @@ parameters, and returns a tensor of shape (num_envs,).
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import torch
 
-from legged_traverse.envs.terms import TermRegistry, bind_params
+from legged_traverse.envs.terms import TermRegistry
 
 RewardFn = Callable[..., torch.Tensor]
-REWARDS: TermRegistry[RewardFn] = TermRegistry("reward")
+REWARDS: TermRegistry = TermRegistry("reward", settings=("weight",))
+reward = REWARDS.register  # ``@reward``: register the function as the reward term of its name
+REWARD_SETTINGS = ("only_positive_rewards", "soft_dof_pos_limit")  # the group's own settings; the rest are terms
 
 
-def reward(fn: RewardFn) -> RewardFn:
-    """Register ``fn`` as the reward term of the same name.
-
-    Raises:
-        DuplicateTermError: if the name is taken.
-    """
-    return REWARDS.add(fn.__name__, fn)
+def reward_terms(rewards: dict[str, Any]) -> dict[str, dict | None]:
+    """The term groups of the ``rewards`` config group (as a dict): every entry but :data:`REWARD_SETTINGS`."""
+    return {name: value for name, value in rewards.items() if name not in REWARD_SETTINGS}
 
 
-def bound_reward(name: str, params: dict[str, dict]) -> Callable[[object], torch.Tensor]:
-    """The reward term ``name`` with its parameters bound from ``params`` (term name to its parameters).
+def resolve_reward_terms(rewards: dict[str, Any], dt: float) -> dict[str, tuple[Callable, float]]:
+    """Map each term that is on to (term with its parameters bound, weight * dt), in the config's order.
 
-    Raises:
-        KeyError: an unknown term, or a parameter missing or unknown.
-    """
-    REWARDS.lookup([name], "rewards.scales")
-    return bind_params(REWARDS[name], params.get(name), f"rewards.params.{name}")
-
-
-def resolve_reward_terms(
-    scales: dict[str, float], dt: float, params: dict[str, dict] | None = None
-) -> dict[str, tuple[Callable, float]]:
-    """Map each non-zero scale to (term with its parameters bound, scale * dt).
+    A term of weight 0 is off like one set to ``None``: its parameters are not bound (it may lack them).
 
     Args:
-        scales: ``rewards.scales`` as a dict.
+        rewards: The ``rewards`` group as a dict: its settings and one group per term (``None``: off).
         dt: The policy step [s].
-        params: ``rewards.params`` as a dict: term name to its parameters. Terms with a zero scale may have some.
 
     Raises:
-        KeyError: for a scale or parameter group whose name is not a registered reward, or a term whose parameters
-            are missing or unknown.
+        KeyError: an unknown term, a term without a weight, or parameters missing or unknown.
+        ValueError: a term whose config is not a group.
     """
-    params = params or {}
-    REWARDS.lookup(scales, "rewards.scales")
-    REWARDS.lookup(params, "rewards.params")
-    return {name: (bound_reward(name, params), float(scale) * dt) for name, scale in scales.items() if scale != 0.0}
+    terms = reward_terms(rewards)
+    REWARDS.lookup(terms, "rewards")
+    on = {}
+    for name, cfg in terms.items():
+        if cfg is None:
+            continue
+        if not isinstance(cfg, dict):
+            raise ValueError(f"rewards.{name} = {cfg!r}: a reward term's config is a group of its weight and params")
+        if "weight" not in cfg:
+            raise KeyError(f"rewards.{name}: missing 'weight' (0 keeps the term off)")
+        if float(cfg["weight"]) != 0.0:
+            on[name] = cfg
+    return {name: (b.fn, float(b.settings["weight"]) * dt) for name, b in REWARDS.resolve(on, "rewards").items()}
 
 
 def format_reward_table(terms: dict[str, tuple[RewardFn, float]], dt: float) -> str:
     """The resolved reward table printed at start-up."""
-    lines = [f"{'reward term':<24}{'scale':>12}{'scale*dt':>14}"]
+    lines = [f"{'reward term':<24}{'weight':>12}{'weight*dt':>14}"]
     for name, (_, scaled) in terms.items():
         lines.append(f"{name:<24}{scaled / dt:>12.4g}{scaled:>14.4g}")
     return "\n".join(lines)
@@ -100,7 +95,7 @@ def feet_clearance(s, target: float) -> torch.Tensor:
     ``z`` is the height of the foot centre above the floor (``feet_pos[..., 2]``, world frame), ``v_xy`` its horizontal
     speed (``feet_vel``), ``target`` [m] the height wanted. A foot in stance barely moves, so only
     swinging feet count, and a foot above the target (or up on an obstacle) costs nothing. Returned positive; zero when
-    the command is to stand. Not in legged_gym's defaults (scale 0).
+    the command is to stand. Not in legged_gym's defaults (weight 0).
     """
     below = torch.clamp(target - s.feet_pos[..., 2], min=0.0)
     speed = torch.linalg.vector_norm(s.feet_vel[..., :2], dim=-1)

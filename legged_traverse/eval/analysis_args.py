@@ -12,15 +12,13 @@ import os
 
 import torch
 
-import legged_traverse
 from legged_traverse.eval.loading import EVAL_EPISODE_S, EVAL_SPEED
 from legged_traverse.eval.obstacle_ranges import RANGES
+from legged_traverse.paths import FIGURES_DIR, RESULTS_DIR
 from legged_traverse.utils.cli import base_parser, default_device
 
 PAPER_NUM_ENVS = 4096  # Table II: "a total of 4096 robots"
 CPU_NUM_ENVS = 64
-RESULTS_DIR = os.path.join(legged_traverse.ROOT_DIR, "docs", "results")
-FIGURES_DIR = os.path.join(legged_traverse.ROOT_DIR, "docs", "figures")
 
 
 def analysis_parser(description: str) -> argparse.ArgumentParser:

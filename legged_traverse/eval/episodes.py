@@ -31,12 +31,14 @@ class FirstEpisodes:
             ``alive``: the envs whose state is still their first episode's (after a done it is the next episode's
             start).
         """
-        env = self.env
+        env, ended = self.env, self.env.termination_results  # a term that is off ends nothing
         live = self.alive & ~dones
         self.passed |= live & (env.base_pos[:, 0] >= env.course.goal_x)
         falls = self.alive & dones & ~extras["time_outs"]
         self.fell |= falls
-        self.fell_by_contact |= falls & env.contact_fall_buf
-        self.left_lane |= falls & env.left_lane_buf
+        if "base_contact" in ended:
+            self.fell_by_contact |= falls & ended["base_contact"]
+        if "lane" in ended:
+            self.left_lane |= falls & ended["lane"]
         self.alive = live
         return live

@@ -6,7 +6,8 @@ step) and every rule an episode is judged by (falls, goal, lane), plus, for obst
 every test level and Table II's evaluation protocol (``legged_traverse/eval/export_rules.py``). A deploy loop written
 from this file alone scores what ``sim2sim`` scores (``tests/test_deploy_contract.py``, ``docs/guides/deploy.md``).
 
-``schema_version`` 2 added the explicit rules; files without it (schema 1) are still read by ``sim2sim``.
+``schema_version`` 2 added the explicit rules, 3 the gains per joint (``kp``, ``kd``: lists in ``joint_names`` order);
+``sim2sim`` still reads files of schema 2 and those without a version (schema 1), whose gains are one number.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from legged_traverse.eval.export_rules import (
 from legged_traverse.sim.actuators import torque_limits
 from legged_traverse.tasks.protocols import ObstacleTask
 
-SCHEMA_VERSION = 2  # 1: no schema_version key (exports before the explicit rules)
+SCHEMA_VERSION = 3  # 1: no schema_version key (exports before the explicit rules); 2: one kp and one kd
 
 # What each policy observation term is, in words a deploy loop written from policy.json alone needs.
 TERM_MEANINGS = {
@@ -69,7 +70,7 @@ def policy_metadata(env, export_inputs: list[str], onnx_path: str | None = None)
     """``policy.json`` of ``env``'s policy (JSON-serialisable); with ``onnx_path``, its inputs and outputs too."""
     c = env.cfg
     group = env.obs_groups["policy"]
-    scales = group.term_scales()
+    scales, clips = group.term_scales(), group.term_clips()
     meta = {
         "schema_version": SCHEMA_VERSION,
         "authority": AUTHORITY,
@@ -77,12 +78,12 @@ def policy_metadata(env, export_inputs: list[str], onnx_path: str | None = None)
         "robot_xml": os.path.relpath(c.asset.file, legged_traverse.ROOT_DIR),
         "joint_names": list(env.joint_names),
         "default_joint_pos": env.default_dof_pos.squeeze(0).tolist(),
-        "kp": float(c.control.stiffness),
-        "kd": float(c.control.damping),
+        "kp": env.joint_kp.tolist(),  # per joint, joint_names order: as the model holds them
+        "kd": (-env.pd_bias[:, 1]).tolist(),
         "pd_law": pd_law(env),
         "solver": solver_settings(env),
         "action_scale": float(c.control.action_scale),
-        "clip_actions": float(c.normalization.clip_actions),
+        "clip_actions": float(c.control.clip_actions),
         "sim_dt": float(c.sim.dt),
         "decimation": int(c.control.decimation),
         "control_hz": 1.0 / env.policy_dt,
@@ -95,8 +96,8 @@ def policy_metadata(env, export_inputs: list[str], onnx_path: str | None = None)
         "floor_friction": float(c.terrain.friction),
         "scene": scene_rules(env),
         "observation": {
-            "terms": [{"name": t, "start": a, "end": b, "scale": scales[t]} for t, a, b in group.layout(env)],
-            "clip": float(c.normalization.clip_observations),
+            "terms": [term_entry(t, a, b, scales[t], clips[t], c.observations.clip) for t, a, b in group.layout(env)],
+            "clip": float(c.observations.clip),  # every term's, but where a term has a clip of its own
             "history_length": int(env.history_length),
         },
         "commands": {
@@ -132,6 +133,14 @@ def policy_metadata(env, export_inputs: list[str], onnx_path: str | None = None)
     return meta
 
 
+def term_entry(name: str, start: int, end: int, scale, clip: float, default_clip: float) -> dict:
+    """One policy observation term in ``policy.json``: its columns and scale, and its clip where it has its own."""
+    entry = {"name": name, "start": start, "end": end, "scale": scale}
+    if float(clip) != float(default_clip):
+        entry["clip"] = float(clip)
+    return entry
+
+
 def onnx_io(path: str) -> dict:
     """The inputs and outputs of the ONNX file at ``path``: name, shape, and what each starts as or feeds."""
     import onnx
@@ -162,14 +171,15 @@ def pd_law(env) -> dict:
     """The joint torque law the policy was trained with, per physics step (``legged_traverse/sim/actuators.py``)."""
     c = env.cfg.control
     return {
-        "formula": "tau = clip(kp * (q_target - q) - kd * qd, -torque_limits, torque_limits), "
-        "q_target = default_joint_pos + action_scale * action, held over decimation physics steps",
+        "formula": "tau = clip(kp * (q_target - q) - kd * qd, -torque_limits, torque_limits), per joint (kp, kd and "
+        "torque_limits in joint_names order), q_target = default_joint_pos + action_scale * action, held over "
+        "decimation physics steps",
         "clamp_targets_to_joint_range": bool(c.clamp_targets_to_joint_range),
         "clamp": "true: q_target is first clipped to its joint's range (robot_xml's joint range, which its position "
         "actuators' ctrlrange repeats); false: q_target is not clipped, only the torque is. Run the policy with the "
         "value it was trained with, whatever robot_xml's own comments or defaults say",
         "torque_limits": torque_limits(env.scene.model).tolist(),
-        "mujoco": "on every position actuator of robot_xml: gainprm[0] = kp, biasprm[0:3] = (0, -kp, -kd), "
+        "mujoco": "on each position actuator of robot_xml: gainprm[0] = its kp, biasprm[0:3] = (0, -kp, -kd), "
         "ctrllimited = clamp_targets_to_joint_range, forcerange = +-torque_limits (robot_xml's); ctrl = q_target. "
         "MuJoCo then applies the formula at every physics step",
     }

@@ -255,7 +255,7 @@ def evaluation_protocol(env) -> dict:
             "may use the heading law from the start: one step of difference)",
         },
         "physics": physics_draws(cfg),
-        "observation_noise": "off" if not cfg.noise.add_noise else "on",
+        "observation_noise": "off" if not cfg.observations.add_noise else "on",
         "simulator": "table2 runs MuJoCo-Warp with this file's model and solver settings; plain C MuJoCo follows the "
         "same rules on a different contact and solver implementation, so its rates are close, not equal",
         "reference": "docs/results/table2.md",

@@ -19,7 +19,7 @@ EVAL_EPISODE_S = 10.0  # [s] one episode per env (the paper's Table II: 10 s)
 
 def configure_for_play(env_cfg) -> None:
     """Play and evaluation settings: no sensor noise, no pushes (the reset events, e.g. friction draws, stay on)."""
-    env_cfg.noise.add_noise = False
+    env_cfg.observations.add_noise = False
     env_cfg.events.push = None
 
 
@@ -52,7 +52,7 @@ def evaluation_settings(env_cfg, speed: float, episode_s: float) -> None:
     episodes of ``episode_s`` [s]. The export states the same settings in ``policy.json``'s ``evaluation`` block.
     """
     env_cfg.obstacles.curriculum = False
-    env_cfg.terminations.stall.timeout_s = 0.0  # a training rule: a stop is judged by the time-out, as always
+    env_cfg.terminations.stall = None  # a training rule (if on): a stop is judged by the time-out, as always
     env_cfg.obstacles.max_init_level = env_cfg.obstacles.num_levels - 1  # levels uniform over the whole range
     env_cfg.commands.ranges.lin_vel_x = [speed, speed]
     env_cfg.commands.resampling_time = episode_s + 1.0

@@ -12,9 +12,8 @@ import json
 import os
 from dataclasses import dataclass
 
-import legged_traverse
+from legged_traverse.paths import POLICIES_DIR as SHIPPED_DIR
 
-SHIPPED_DIR = os.path.join(legged_traverse.ROOT_DIR, "resources", "policies")
 SHIPPED_TRAVERSE = ("go2_traverse_teacher", "go2_traverse_student")  # the default of every analysis CLI
 
 

@@ -37,7 +37,7 @@ def parse_speeds(text: str) -> list[float]:
 def open_ground(env_cfg) -> None:
     """A ``configure`` for ``evaluation_cfgs``: the obstacle out of reach, no lane, heading 0."""
     env_cfg.obstacles.start_x = FAR_AHEAD_X
-    env_cfg.terminations.lane.half_width = float("inf")
+    env_cfg.terminations.lane = None
     env_cfg.commands.ranges.heading = [0.0, 0.0]
 
 

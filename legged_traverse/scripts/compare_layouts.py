@@ -21,9 +21,9 @@ import torch
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
+from legged_traverse.robots import go2
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
-from legged_traverse.tasks.flat.go2_flat_config import GO2_LINKS
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, level_values
 from legged_traverse.utils.cli import default_device, one_line_errors
 
@@ -99,7 +99,7 @@ def compare(num_envs: int, levels: int, steps: int, device: str) -> dict:
     # slots: the go2_traverse scene and its own course code
     from legged_traverse.terrain.course import ObstacleCourse
 
-    scene = build_scene(cfg.asset.file, GO2_LINKS, 0.005, 4, 8, obstacle_slots=2)
+    scene = build_scene(cfg.asset.file, go2.LINK_BODIES, 0.005, 4, 8, obstacle_slots=2)
     fields = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
     sim = WarpSim(
         scene.model, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320, batched_fields=fields)

@@ -26,7 +26,7 @@ def build_showcase(task: str, levels: list[int], test_ranges: bool, device: str 
     cfg.obstacles.use_test_ranges = test_ranges
     n_types = sum(1 for v in cfg.obstacles.proportions.values() if float(v) > 0)
     cfg.env.num_envs = n_types * len(levels)
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     env = task_registry.make_env(task, cfg, device=device, verbose=False)
     course = env.course

@@ -24,11 +24,11 @@ import sys
 import mujoco
 import numpy as np
 
+from legged_traverse.paths import ROOT_DIR
 from legged_traverse.sim.actuators import apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, add_contact_sensor
 from legged_traverse.utils.declared_ranges import check_options
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LEGACY_TILT_GRAVITY_Z = -0.5  # schema-1 files without "fall_tilt": the 60 degree tilt of their day
 
 
@@ -64,7 +64,7 @@ def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np
     Raises:
         ValueError: The model's actuated joints are not in the policy's joint order.
     """
-    spec = mujoco.MjSpec.from_file(os.path.join(ROOT, meta["robot_xml"]))
+    spec = mujoco.MjSpec.from_file(os.path.join(ROOT_DIR, meta["robot_xml"]))
     spec.option.timestep = meta["sim_dt"]
     scene = meta.get("scene", {})
     floor = spec.worldbody.add_geom()
@@ -159,8 +159,9 @@ class Controller:
         for term in ob["terms"]:
             if term["name"] not in values:
                 raise ValueError(f"observation term {term['name']!r} is not available outside the simulator")
-            parts.append(np.asarray(values[term["name"]], dtype=np.float32) * term["scale"])
-        return np.clip(np.concatenate(parts), -ob["clip"], ob["clip"]).astype(np.float32)[None]
+            clip = term.get("clip", ob["clip"])  # a term's own clip, else the observation's
+            parts.append(np.clip(np.asarray(values[term["name"]], dtype=np.float32) * term["scale"], -clip, clip))
+        return np.concatenate(parts).astype(np.float32)[None]
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Run the policy on ``obs`` (carrying a recurrent policy's history and memory); returns the clipped actions."""

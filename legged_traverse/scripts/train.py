@@ -12,7 +12,7 @@ import shutil
 
 import legged_traverse
 import legged_traverse.tasks  # noqa: F401  (the built-in tasks' terms)
-from legged_traverse.envs.base_config import RESOURCES_DIR
+from legged_traverse.paths import RESOURCES_DIR
 from legged_traverse.registry import task_registry
 from legged_traverse.runner_factory import make_runner, runner_class
 from legged_traverse.utils.cli import apply_overrides, base_parser, default_device, one_line_errors, seed_everything

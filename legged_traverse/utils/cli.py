@@ -69,7 +69,7 @@ def base_parser(description: str) -> argparse.ArgumentParser:
 
 
 def parse_setting(text: str) -> tuple[str, str, object]:
-    """``env.rewards.scales.x=1.0`` -> ("env", "rewards.scales.x", 1.0). The value is a Python literal or a string."""
+    """``env.rewards.x.weight=1.0`` -> ("env", "rewards.x.weight", 1.0). The value is a Python literal or a string."""
     key, sep, raw = text.partition("=")
     target, dot, path = key.strip().partition(".")
     if not sep or target not in ("env", "train") or not dot or not path:
@@ -127,7 +127,9 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
         r.checkpoint = args.checkpoint
     for text in getattr(args, "set", None) or []:
         target, path, value = parse_setting(text)
-        set_dotted(env_cfg if target == "env" else train_cfg, path, value)
+        note = set_dotted(env_cfg if target == "env" else train_cfg, path, value, prefix=f"{target}.")
+        if note:
+            print(f"note: {note}", file=sys.stderr)  # an old key, set at its place of today
     check_options(args)
     check_train_cfg(train_cfg)
 

@@ -6,8 +6,8 @@ Configs are plain classes whose public class attributes are settings and whose n
         class env:
             num_envs = 4096
         class rewards:
-            class scales:
-                tracking_lin_vel = 1.0
+            class tracking_lin_vel:
+                weight = 1.0
 
 Subclasses override groups by subclassing the parent's nested class (``class env(Cfg.env): num_envs = 8``), which
 keeps every inherited field they do not redefine.
@@ -31,6 +31,8 @@ import inspect
 import json
 import os
 from typing import Any, TypeVar
+
+from legged_traverse.utils import legacy_keys
 
 __all__ = ["class_to_dict", "differences", "instantiate", "is_config_node", "set_dotted"]
 
@@ -153,7 +155,7 @@ def instantiate(cfg_cls: type[T] | T) -> T:
     """Builds a fresh, fully independent instance tree of a nested config class.
 
     Every nested class becomes an instance (of that nested class) stored on the parent instance, and every mutable
-    setting (list, dict, tensor, ...) is deep-copied, so editing one instance (``cfg.rewards.scales.x = 1.0`` or
+    setting (list, dict, tensor, ...) is deep-copied, so editing one instance (``cfg.rewards.collision.weight = 1.0`` or
     ``cfg.env.list.append(...)``) never affects the class, its base classes, or any other instance. Classes inside
     lists / tuples / dict values are instantiated too. ``__init__`` is not called.
 
@@ -181,82 +183,67 @@ def _unknown_key(path: str, name: str, valid: list[str], prefix: list[str] | Non
     return KeyError(f"unknown config key '{path}'{hint}")
 
 
-# Groups whose settings are names chosen by the user (reward terms): a new name may be added to them.
-OPEN_GROUPS = ("scales",)
-
-# Settings that moved: an old dotted path (below the env or train config) to the paths that now hold its value. The
-# config modules that moved them fill it (:func:`moved_key`), so a ``--set`` of the old key keeps working.
-MOVED_KEYS: dict[str, tuple[str, ...]] = {}
+# Groups of terms (envs/terms.py): each child is one term's group, which ``None`` turns off. A term's group is open:
+# a --set may add a setting to it, or the group itself (the term registry checks the names when the env is built).
+TERM_GROUPS = ("rewards", "terminations", "events", "observations.terms")
 
 
-def moved_key(old: str, *new: str) -> None:
-    """Record that the setting ``old`` (a dotted path) now lives at ``new`` (one path or more)."""
-    MOVED_KEYS[old] = tuple(new)
+class TermGroup:
+    """The group of a term that the config did not have (or had off), made by :func:`set_dotted`."""
 
 
-# Groups of terms (terminations, events): setting a term's group to ``None`` turns the term off.
-TERM_GROUPS = ("terminations", "events")
+def set_dotted(cfg: Any, path: str, value: Any, prefix: str = "") -> str | None:
+    """Sets one setting of a config *instance* by its dotted path, e.g. ``rewards.feet_air_time.weight``.
 
-# On/off settings that became a term group's presence: an old dotted path to the group (``False``: the group is None).
-SWITCHED_KEYS: dict[str, str] = {}
-
-
-def switched_key(old: str, group: str) -> None:
-    """Record that the bool setting ``old`` is now whether the term group ``group`` is on (not ``None``)."""
-    SWITCHED_KEYS[old] = group
-
-
-def _switch(cfg: Any, old: str, group: str, value: Any) -> None:
-    if not isinstance(value, bool):
-        raise ValueError(f"config key '{old}' (now: is '{group}' on) takes True or False; got {value!r}")
-    if not value:
-        set_dotted(cfg, group, None)
-        return
-    node = cfg
-    for name in group.split("."):
-        node = getattr(node, name, None)
-    if node is None:
-        raise ValueError(f"config key '{old}' = True: '{group}' is off in this config; turn it on in a config class")
-
-
-def set_dotted(cfg: Any, path: str, value: Any) -> None:
-    """Sets one setting of a config *instance* by its dotted path, e.g. ``rewards.scales.feet_air_time``.
-
-    Every group on the path and the setting itself must exist, except that a new setting may be added to a group
-    named in :data:`OPEN_GROUPS` (a reward scale: the reward registry checks its name). A term's group in
-    :data:`TERM_GROUPS` may be set to ``None`` (``terminations.tilt``: the term is off). A number may replace a
-    number (a bool only a bool); otherwise the new value must have the old one's type (or the old one must be ``None``).
+    Every group on the path and the setting itself must exist, except in a term's group (:data:`TERM_GROUPS`): a
+    term's group may be set to ``None`` (``terminations.tilt``: the term is off), and a setting may be added to it,
+    or the group made where the config has none (the term registry checks the names when the env is built). A number
+    may replace a number (a bool only a bool); otherwise the new value must have the old one's type (or the old one
+    must be ``None``). A key of an earlier version is set at its place of today
+    (:func:`legged_traverse.utils.legacy_keys.translate`).
 
     Args:
         cfg: A config instance, made by :func:`instantiate`.
         path: Dotted path below ``cfg``.
         value: The new value.
+        prefix: Written before the paths in the note (``"env."``: as the command line names them).
+
+    Returns:
+        For an old key, a one-line note of what it now sets; else ``None``.
 
     Raises:
         KeyError: A name on the path does not exist (the message suggests close names).
         ValueError: The path names a group, or the value's type does not fit the setting.
     """
-    if path in MOVED_KEYS:
-        for new in MOVED_KEYS[path]:
-            set_dotted(cfg, new, value)
-        return
-    if path in SWITCHED_KEYS:
-        _switch(cfg, path, SWITCHED_KEYS[path], value)
-        return
+    settings, note = legacy_keys.translate(cfg, path, value, prefix)
+    for new_path, new_value in settings:
+        _set_one(cfg, new_path, new_value)
+    return note
+
+
+_MISSING = object()
+
+
+def _set_one(cfg: Any, path: str, value: Any) -> None:
     *groups, leaf = path.split(".")
     node = cfg
     for i, name in enumerate(groups):
-        here = ".".join(groups[: i + 1])
-        if name not in _public_names(node):
+        here, above = ".".join(groups[: i + 1]), ".".join(groups[:i])
+        child = getattr(node, name) if name in _public_names(node) else _MISSING
+        if above in TERM_GROUPS and (child is _MISSING or child is None):
+            child = TermGroup()  # a term the config does not have, or has off: its group, made here
+            setattr(node, name, child)
+        elif child is _MISSING:
             raise _unknown_key(here, name, _public_names(node), prefix=groups[:i])
-        node = getattr(node, name)
-        if not is_config_node(node):
+        if not is_config_node(child):
             raise KeyError(f"config key '{here}' is a setting, not a group: '{path}' goes below it")
-    if leaf not in _public_names(node) and not (groups and groups[-1] in OPEN_GROUPS):
+        node = child
+    in_term = bool(groups) and ".".join(groups[:-1]) in TERM_GROUPS
+    if leaf not in _public_names(node) and not in_term:
         raise _unknown_key(path, leaf, _public_names(node), prefix=groups)
     old = getattr(node, leaf, None)
     if is_config_node(old):
-        if value is None and groups and groups[-1] in TERM_GROUPS:
+        if value is None and ".".join(groups) in TERM_GROUPS:
             setattr(node, leaf, None)  # the term is off
             return
         raise ValueError(f"config key '{path}' is a group; set one of its fields ({', '.join(_public_names(old))})")
@@ -273,56 +260,44 @@ def set_dotted(cfg: Any, path: str, value: Any) -> None:
     setattr(node, leaf, value)
 
 
-_MISSING = object()
+def _terms_off_left_out(saved: dict, now: dict) -> None:
+    """Remove from both config dicts every term that is off in both (``None``, absent, or a reward of weight 0).
 
-
-def _pop_path(d: dict, path: str) -> Any:
-    """Remove and return the setting at the dotted ``path`` of the config dict ``d`` (``_MISSING`` if absent)."""
-    *groups, leaf = path.split(".")
-    node = d
-    for name in groups:
-        node = node.get(name) if isinstance(node, dict) else None
-    if not isinstance(node, dict) or leaf not in node:
-        return _MISSING
-    return node.pop(leaf)
-
-
-def _put_path(d: dict, path: str, value: Any) -> None:
-    """Set the dotted ``path`` of the config dict ``d`` to ``value``, making the groups on the way."""
-    *groups, leaf = path.split(".")
-    for name in groups:
-        d = d.setdefault(name, {})
-    d[leaf] = value
-
-
-def _moved_forward(d: dict) -> dict:
-    """``d`` (a config dict, changed in place) with every setting of :data:`MOVED_KEYS` put at its new paths.
-
-    An old switch of :data:`SWITCHED_KEYS` that was ``False`` turns its term group off (``None``).
+    A term that is off has no setting that matters: its parameters may differ, or be given on one side only.
     """
-    for old, new_paths in MOVED_KEYS.items():
-        value = _pop_path(d, old)
-        if value is not _MISSING:
-            for new in new_paths:
-                _put_path(d, new, value)
-    for old, group in SWITCHED_KEYS.items():
-        if _pop_path(d, old) is False:
-            _put_path(d, group, None)
-    return d
+
+    def group(d: dict, path: str) -> dict:
+        for name in path.split("."):
+            d = d.get(name) if isinstance(d, dict) else None
+        return d if isinstance(d, dict) else {}
+
+    def off(terms: dict, name: str, rewards: bool) -> bool:
+        cfg = terms.get(name)
+        weight = cfg.get("weight", 0.0) if isinstance(cfg, dict) else 0.0
+        return cfg is None or (rewards and isinstance(weight, (int, float)) and float(weight) == 0.0)
+
+    for path in TERM_GROUPS:
+        a, b = group(saved, path), group(now, path)
+        terms = [n for n in {**a, **b} if all(isinstance(d.get(n), dict) or d.get(n) is None for d in (a, b))]
+        for name in terms:
+            if off(a, name, path == "rewards") and off(b, name, path == "rewards"):
+                a.pop(name, None)
+                b.pop(name, None)
 
 
 def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
     """Settings of ``groups`` (dotted paths) that differ between two config dicts, as ``path: saved -> now`` lines.
 
     Used when a run is resumed: the config is rebuilt from the task (and ``--set``), not read from the run, so a
-    reward scale the run was trained with can silently go missing. Values compare after a JSON round trip (tuples are
-    lists), a setting present on one side only shows ``(none)`` on the other. A saved setting that has moved since
-    (:data:`MOVED_KEYS`) is compared at its new place.
+    reward weight the run was trained with can silently go missing. Values compare after a JSON round trip (tuples are
+    lists), a setting present on one side only shows ``(none)`` on the other. A saved setting of an earlier version is
+    compared at its place of today (:func:`legged_traverse.utils.legacy_keys.current_form`), and a term that is off on
+    both sides is left out.
 
     Args:
         saved: The run's config dict (its ``env_cfg.json`` / ``train_cfg.json``).
         now: The config about to be used, as from :func:`class_to_dict`.
-        groups: Dotted paths of the groups to compare, e.g. ``("rewards.scales",)``.
+        groups: Dotted paths of the groups to compare, e.g. ``("rewards",)``.
 
     Returns:
         One line per differing setting, sorted.
@@ -342,7 +317,8 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
         return out
 
     now = json.loads(json.dumps(now, default=str))
-    saved = _moved_forward(json.loads(json.dumps(saved, default=str)))
+    saved = legacy_keys.current_form(json.loads(json.dumps(saved, default=str)), like=now)
+    _terms_off_left_out(saved, now)
     lines = []
     for g in groups:
         a, b = leaves(at(saved, g), g), leaves(at(now, g), g)

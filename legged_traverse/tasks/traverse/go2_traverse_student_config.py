@@ -5,7 +5,7 @@ The student sees the go2_traverse world through proprioception only (paper §II-
 
 from __future__ import annotations
 
-from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfgPPO
+from legged_traverse.envs.base_config import LeggedRobotCfgPPO
 from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
 
 
@@ -13,10 +13,10 @@ class Go2TraverseStudentCfg(Go2TraverseCfg):
     """The student sees the same world; only its inputs differ (``policy`` and ``history``)."""
 
 
-class Go2TraverseStudentCfgPPO(Go2FlatCfgPPO):
+class Go2TraverseStudentCfgPPO(LeggedRobotCfgPPO):
     """DAgger distillation (rsl-rl Distillation + the imagination loss) from the go2_traverse teacher."""
 
-    class runner(Go2FlatCfgPPO.runner):
+    class runner(LeggedRobotCfgPPO.runner):
         class_name = "rsl_ext.runners.student_runner:StudentRunner"
         experiment_name = "go2_traverse_student"
         num_steps_per_env = 24

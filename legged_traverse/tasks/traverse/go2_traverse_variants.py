@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import os
 
-from legged_traverse.envs.base_config import RESOURCES_DIR
-from legged_traverse.tasks.flat.go2_flat_config import Go2FlatCfgPPO
+from legged_traverse.envs.base_config import LeggedRobotCfg, LeggedRobotCfgPPO
+from legged_traverse.paths import POLICIES_DIR
 from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfg, Go2TraverseCfgPPO
 from legged_traverse.tasks.traverse.go2_traverse_student_config import Go2TraverseStudentCfgPPO
 
@@ -23,14 +23,16 @@ class Go2TraverseWoRvCfg(Go2TraverseCfg):
     Paper §III "Compared Method".
 
     ``goal_velocity`` (eq. 4-5) is off and ``tracking_lin_vel`` (exp(-|v_xy - v_cmd,xy|² / σ) in the base frame) takes
-    its scale, so the robot is paid for its own forward speed whatever its heading. The heading command itself, the
+    its weight, so the robot is paid for its own forward speed whatever its heading. The heading command itself, the
     yaw-rate term and every other term stay as in "Ours".
     """
 
     class rewards(Go2TraverseCfg.rewards):
-        class scales(Go2TraverseCfg.rewards.scales):
-            goal_velocity = 0.0
-            tracking_lin_vel = Go2TraverseCfg.rewards.scales.goal_velocity
+        class goal_velocity(Go2TraverseCfg.rewards.goal_velocity):
+            weight = 0.0
+
+        class tracking_lin_vel(LeggedRobotCfg.rewards.tracking_lin_vel):
+            weight = Go2TraverseCfg.rewards.goal_velocity.weight
 
 
 class Go2TraverseWoRvCfgPPO(Go2TraverseCfgPPO):
@@ -108,7 +110,7 @@ class Go2TraverseStudentWoImaginationCfgPPO(Go2TraverseStudentCfgPPO):
 
     class runner(Go2TraverseStudentCfgPPO.runner):
         experiment_name = "go2_traverse_student_wo_imagination"
-        teacher_run = os.path.join(RESOURCES_DIR, "policies", "go2_traverse_teacher")
+        teacher_run = os.path.join(POLICIES_DIR, "go2_traverse_teacher")
 
     class algorithm(Go2TraverseStudentCfgPPO.algorithm):
         latent_coef = 0.0
@@ -142,7 +144,7 @@ class Go2TraverseBaselineCfgPPO(Go2TraverseCfgPPO):
             "roa_regularizer": 0.0,
         }
 
-    class actor(Go2FlatCfgPPO.actor):
+    class actor(LeggedRobotCfgPPO.actor):
         """rsl-rl's MLPModel with the teacher's policy-MLP size.
 
         Not a subclass of the teacher's actor group, whose estimator settings an MLPModel does not take.

@@ -6,8 +6,24 @@ Importing this module registers them (``legged_traverse.tasks.traverse`` does); 
 
 from __future__ import annotations
 
+import torch
+
 from legged_traverse.envs.observations import observation
 
-observation("collision_labels", lambda s: s.collision_labels.float())  # c_t per link, 0/1 (label)
-observation("collision_forces", lambda s: s.link_obstacle_force)  # |F| per link against obstacles [N] (label)
-observation("collision_domain", lambda s: s.collision_domain.float())  # h_t, 0/1 per grid point (privileged)
+
+@observation
+def collision_labels(s) -> torch.Tensor:
+    """c_t per link, 0/1 (a label)."""
+    return s.collision_labels.float()
+
+
+@observation
+def collision_forces(s) -> torch.Tensor:
+    """|F| per link against obstacles [N] (a label)."""
+    return s.link_obstacle_force
+
+
+@observation
+def collision_domain(s) -> torch.Tensor:
+    """h_t, 0/1 per grid point (privileged)."""
+    return s.collision_domain.float()

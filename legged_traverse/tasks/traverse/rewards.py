@@ -1,15 +1,15 @@
 """Reward terms of the traverse task (paper Table III) that :mod:`legged_traverse.envs.rewards` does not have.
 
 Importing this module registers the terms below with the shared :data:`~legged_traverse.envs.rewards.REWARDS`
-registry (via the same ``@reward`` decorator; a name taken is refused), so a config line
-``rewards.scales.<name> = w`` can use them, with their parameters in ``rewards.params.<name>``. The
+registry (via the same ``@reward`` decorator; a name taken is refused), so a config group ``rewards.<name>`` can
+use them: its ``weight`` and its parameters. The
 Table III terms that already exist there (``lin_vel_z``, ``ang_vel_xy``, ``dof_acc``, ``torques``,
 ``dof_pos_limits``, …) are not redefined.
 
 Like every reward term, each function is pure: it reads the state ``s`` (the env, or a namespace in tests), its
 keyword parameters and ``s.cfg.commands.small_command_threshold`` (what counts as a standing command, shared with the
 command sampler) and returns a fresh tensor of shape (num_envs,). Penalties
-are returned positive; the sign lives in the config scale (e.g. Table III's −0.5 for Hip Position).
+are returned positive; the sign lives in the config weight (e.g. Table III's −0.5 for Hip Position).
 
 State read here, beyond that of the base terms:
     ``base_yaw`` (n,) the heading of ``base_quat`` [rad]; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order
@@ -18,7 +18,7 @@ State read here, beyond that of the base terms:
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
     ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
 
-Parameters (``rewards.params.<term>``): ``goal_velocity.k_positive`` / ``k_negative`` (paper: 1, −3),
+Parameters (``rewards.<term>.<parameter>``): ``goal_velocity.k_positive`` / ``k_negative`` (paper: 1, −3),
 ``yaw_tracking.k`` (4), ``hip_position.guide_weight`` / ``natural_weight`` (W1 = W2 = 0.5).
 """
 
@@ -130,7 +130,7 @@ def hip_position(s, guide_weight: float, natural_weight: float) -> torch.Tensor:
       which joints; since the term is "Hip Position", it is taken over the hip joints only here. Deviation of
       all 12 joints is the separate ``dof_error`` term.
 
-    W1 = ``guide_weight``, W2 = ``natural_weight`` (both 0.5 in the paper); the config scale
+    W1 = ``guide_weight``, W2 = ``natural_weight`` (both 0.5 in the paper); the config weight
     carries Table III's −0.5.
     """
     q = s.dof_pos[:, s.hip_dof_idx]  # FL, FR, RL, RR

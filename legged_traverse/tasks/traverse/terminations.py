@@ -2,8 +2,8 @@
 
 Importing this module registers them (``legged_traverse.tasks.traverse`` does). Their thresholds are their parameters
 (``terminations.lane.half_width``, ``terminations.stall.timeout_s``); the goal line is the course's
-(``course.goal_x``) and the stall clock the env's (``stall_time``, restarted by ``obstacles.stall_progress`` of
-progress).
+(``course.goal_x``) and the stall clock the env's (``stall_time``, restarted by ``terminations.stall.progress`` of
+progress: a setting of the stall rule that the env reads, not a parameter of the function).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ def _before_goal(s) -> torch.Tensor:
     return s.base_pos[:, 0] < s.course.goal_x
 
 
-@termination("left_lane", "left_lane_buf")
+@termination(episode_key="left_lane")
 def lane(s, half_width: float) -> torch.Tensor:
     """The base more than ``half_width`` [m] sideways from its start before the obstacle's goal line.
 
@@ -28,12 +28,12 @@ def lane(s, half_width: float) -> torch.Tensor:
     return _before_goal(s) & (sideways > float(half_width))
 
 
-@termination("stalled", "stalled_buf")
+@termination(episode_key="stalled", settings=("progress",))
 def stall(s, timeout_s: float) -> torch.Tensor:
     """With ``timeout_s`` > 0 [s]: standing still before the goal line while commanded to walk.
 
     Fires after ``timeout_s`` of walk command (``stall_time``, kept by the env) without the base getting
-    ``obstacles.stall_progress`` further along x.
+    ``terminations.stall.progress`` further along x.
     """
     timeout = float(timeout_s)
     if timeout <= 0.0:

@@ -42,14 +42,13 @@ class LeggedTraverse(LeggedRobot):
         o = self.cfg.obstacles
         make_obstacles(o)  # unknown names / bad proportions / reversed ranges fail at start-up
         penetrable_settings(o)  # the penetrable-wall stage's types, ramp and radius
-        lane, stall = getattr(self.cfg.terminations, "lane", None), getattr(self.cfg.terminations, "stall", None)
+        lane, stall = getattr(self.cfg.terminations, "lane", None), self._stall_rule()
         if lane is not None and not float(lane.half_width) > 0.0:
             raise ValueError(f"terminations.lane.half_width must be positive, got {lane.half_width}")
-        timeout = 0.0 if stall is None else float(stall.timeout_s)
-        if timeout < 0.0 or (timeout > 0.0 and not float(o.stall_progress) > 0.0):
+        if stall is not None and (float(stall.timeout_s) < 0.0 or not float(stall.progress) > 0.0):
             raise ValueError(
-                f"terminations.stall.timeout_s must be >= 0 (0 = off) and, when on, obstacles.stall_progress "
-                f"positive; got {timeout} and {o.stall_progress}"
+                f"terminations.stall.timeout_s must be >= 0 (0 = off) and terminations.stall.progress positive; got "
+                f"{stall.timeout_s} and {stall.progress}"
             )
         if not float(self.cfg.asset.collision_force_threshold) >= 0.0:
             raise ValueError(
@@ -140,15 +139,20 @@ class LeggedTraverse(LeggedRobot):
         super()._update_state()
         speed = torch.norm(self.commands[:, :2], dim=1)
         self.commanded_distance.add_(speed, alpha=self.policy_dt)
-        o = self.cfg.obstacles
-        progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(o.stall_progress)
-        put_rows(progressed, self.base_pos[:, 0], self.stall_anchor_x)
-        threshold = self.cfg.commands.small_command_threshold
-        self.stall_time.masked_fill_(progressed | (speed <= threshold), 0.0)
-        self.stall_time.add_(speed > threshold, alpha=self.policy_dt)  # the clock runs while commanded to walk
+        stall = self._stall_rule()
+        if stall is not None:  # the stall clock, which only the stall rule reads
+            progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(stall.progress)
+            put_rows(progressed, self.base_pos[:, 0], self.stall_anchor_x)
+            threshold = self.cfg.commands.small_command_threshold
+            self.stall_time.masked_fill_(progressed | (speed <= threshold), 0.0)
+            self.stall_time.add_(speed > threshold, alpha=self.policy_dt)  # the clock runs while commanded to walk
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
+
+    def _stall_rule(self):
+        """The stall rule's config group (``terminations.stall``), or ``None`` where it is off."""
+        return getattr(self.cfg.terminations, "stall", None)
 
     def _step_metrics(self) -> dict[str, torch.Tensor]:
         metrics = super()._step_metrics()
