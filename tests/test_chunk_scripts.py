@@ -1,4 +1,4 @@
-"""The GPU-workflow shell scripts: ab_chunk.sh runs two arms, each with its own settings, and resumes them."""
+"""The GPU-workflow shell scripts (tools/): ab_chunk.sh runs two arms, each with its own settings, and resumes them."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import tarfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-SCRIPT = "legged_traverse/scripts/ab_chunk.sh"
+SCRIPT = "tools/ab_chunk.sh"
 
 
 def ab_chunk(tmp: Path, out: str, mode: str, *extra: str, **env_vars: str) -> subprocess.CompletedProcess:
@@ -19,7 +19,7 @@ def ab_chunk(tmp: Path, out: str, mode: str, *extra: str, **env_vars: str) -> su
         **env_vars,
         OUT=str(tmp / out),
         AB_ROOT=str(tmp / "root"),
-        ARM_B="--set env.rewards.scales.feet_air_time=2.5",
+        ARM_B="--set env.rewards.feet_air_time.weight=2.5",
         PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",  # the python of this venv
         OMP_NUM_THREADS="1",
     )
@@ -41,10 +41,10 @@ def test_two_arms_get_their_own_settings_and_resume(tmp_path):
     for arm, air_time in (("a", 1.0), ("b", 2.5)):
         parts, env_cfg, _ = arm_files(tmp_path / "out1", arm)
         assert parts and parts[0].endswith(".part_aa"), parts
-        assert env_cfg["rewards"]["scales"]["feet_air_time"] == air_time
+        assert env_cfg["rewards"]["feet_air_time"]["weight"] == air_time
     first_it = int(arm_files(tmp_path / "out1", "b")[0][0].split("_")[1].split(".")[0])
 
-    second = ab_chunk(tmp_path, "out2", "resume", "--set", "env.rewards.scales.feet_air_time=2.5")
+    second = ab_chunk(tmp_path, "out2", "resume", "--set", "env.rewards.feet_air_time.weight=2.5")
     assert second.returncode == 0, second.stdout[-2000:] + second.stderr[-2000:]
     parts, env_cfg, log = arm_files(tmp_path / "out2", "b")
     assert int(parts[0].split("_")[1].split(".")[0]) > first_it
@@ -56,6 +56,13 @@ def test_both_new_arms_start_from_ab_from_when_it_is_set(tmp_path):
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     for arm in ("a", "b"):
         assert "resuming from" in arm_files(tmp_path / "out", arm)[2]
+
+
+def test_the_shell_scripts_live_outside_the_package():
+    from legged_traverse.paths import TOOLS_DIR
+
+    assert not list((REPO / "legged_traverse").rglob("*.sh"))
+    assert {p.name for p in Path(TOOLS_DIR).glob("*.sh")} == {"ab_chunk.sh", "train_chunk.sh", "speed_figures.sh"}
 
 
 def test_a_wrong_mode_prints_the_usage(tmp_path):

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Two training arms side by side on one GPU, one resumable chunk each (an A/B; see docs/guides/gpu_workflow.md).
 #
-#   ARM_A="--set …" ARM_B="--set …" bash legged_traverse/scripts/ab_chunk.sh TASK SECONDS new|resume [train.py args...]
+#   ARM_A="--set …" ARM_B="--set …" bash tools/ab_chunk.sh TASK SECONDS new|resume [train.py args...]
 #
 # Each arm runs train_chunk.sh in its own process with its own logs ($AB_ROOT/ab_a, $AB_ROOT/ab_b; AB_ROOT defaults to
 # /tmp), the shared train.py args and its own ARM_x args. "resume" continues each arm from its newest chunk there;
@@ -10,7 +10,7 @@
 # lent machine's $OUT returns at most 8 files.
 set -uo pipefail
 if [ $# -lt 3 ] || { [ "$3" != new ] && [ "$3" != resume ]; }; then
-  echo "usage: [ARM_A=…] [ARM_B=…] bash legged_traverse/scripts/ab_chunk.sh TASK SECONDS new|resume [train.py args...]" >&2
+  echo "usage: [ARM_A=…] [ARM_B=…] bash tools/ab_chunk.sh TASK SECONDS new|resume [train.py args...]" >&2
   exit 2
 fi
 task=$1; secs=$2; mode=$3; shift 3
@@ -23,7 +23,7 @@ for x in a b; do
   rm -rf "$root/ab_out_$x" && mkdir -p "$root" "$out_root/$x"
   arm_var="ARM_${x^^}"
   # shellcheck disable=SC2086  # ARM_x holds several words on purpose
-  (OUT="$root/ab_out_$x" LOGS_ROOT="$root/ab_$x" bash legged_traverse/scripts/train_chunk.sh "$task" "$(from "$x")" \
+  (OUT="$root/ab_out_$x" LOGS_ROOT="$root/ab_$x" bash "$(dirname "$0")/train_chunk.sh" "$task" "$(from "$x")" \
     "$secs" "$@" ${!arm_var:-} > "$root/ab_out_$x.txt" 2>&1) &
   pids+=($!)
 done

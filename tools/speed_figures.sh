@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The speed figures of one warm GPU machine in one call, each part time-boxed (docs/guides/gpu_workflow.md):
 #
-#   source .gpu_b/activate.sh && bash legged_traverse/scripts/speed_figures.sh
+#   source .gpu_b/activate.sh && bash tools/speed_figures.sh
 #
 # 1. this tree's benchmark of go2_traverse (N1 envs, default 4096; "4096,16384" for both), eager and with the step
 # replayed as a CUDA graph (--step_graph), 2. its per-section profile

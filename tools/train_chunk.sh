@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One resumable chunk of training, for lent or pre-emptible GPU machines (see docs/guides/gpu_workflow.md):
 #
-#   bash legged_traverse/scripts/train_chunk.sh TASK FROM SECONDS [train.py args...]
+#   bash tools/train_chunk.sh TASK FROM SECONDS [train.py args...]
 #
 # Output files: model_<it>.pt.part_aa, _ab, ... (join them with cat), env_cfg.json, train_cfg.json, events, train.log.
 # FROM is a folder holding a checkpoint (model_<it>.pt, env_cfg.json, train_cfg.json), e.g. a shipped policy in
