@@ -229,7 +229,7 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
     "play-unknown-task": ("play.py", ["--task", "nope"], "unknown task 'nope'"),
     "num-envs-0": ("train.py", ["--num_envs", "0"], "--num_envs"),
     "time-limit-0": ("train.py", ["--time_limit", "0"], "--time_limit"),
-    "set-unknown-key": ("train.py", ["--set", "env.rewards.scalez.x=1"], "unknown config key 'rewards.scalez'"),
+    "set-unknown-key": ("train.py", ["--set", "env.commands.rangez.x=1"], "unknown config key 'commands.rangez'"),
     "set-no-target": ("train.py", ["--set", "rewards.scales.x=1"], "expected env.<path>=<value>"),
     "resume-missing-run": ("train.py", ["--resume", "--load_run", "nope"], "run 'nope' not found"),
     "missing-run": ("play.py", ["--load_run", "nope"], "run 'nope' not found"),
@@ -306,12 +306,13 @@ def _small_env():
 
 def test_unknown_reward_name_is_keyerror():
     env_cfg, _ = task_registry.make_cfgs(TASK)
-    set_dotted(env_cfg, "rewards.bogus.weight", 1.0)  # a term's group may be added: the registry checks the name
+    set_dotted(env_cfg, "rewards.tracking_lin_vell.weight", 1.0)  # a term's group may be added: the registry checks
     env_cfg.env.num_envs = 2
-    with pytest.raises(KeyError, match="bogus"):
+    typo = r"unknown reward term\(s\) \[.tracking_lin_vell.\] \(did you mean: .*tracking_lin_vel\b"
+    with pytest.raises(KeyError, match=typo):
         task_registry.make_env(TASK, env_cfg, device="cpu", verbose=False)
     # the edit stayed on this instance: a fresh config of the task does not know "bogus"
-    assert not hasattr(task_registry.make_cfgs(TASK)[0].rewards, "bogus")
+    assert not hasattr(task_registry.make_cfgs(TASK)[0].rewards, "tracking_lin_vell")
 
 
 @pytest.mark.parametrize("part", ["actor", "critic"])

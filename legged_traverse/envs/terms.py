@@ -14,6 +14,7 @@ function's keyword parameters, each of which must be given there. ``None`` for t
 
 from __future__ import annotations
 
+import difflib
 import functools
 import inspect
 from collections.abc import Callable, Iterator, Mapping
@@ -108,7 +109,10 @@ class TermRegistry(Mapping, Generic[T]):
         """Raise KeyError naming ``where`` (a config path) if any of ``names`` is not registered."""
         unknown = sorted(set(names) - set(self._terms))
         if unknown:
-            raise KeyError(f"{where}: unknown {self.kind} term(s) {unknown}; known terms: {sorted(self._terms)}")
+            close = sorted({c for name in unknown for c in difflib.get_close_matches(name, list(self._terms), n=2)})
+            hint = f" (did you mean: {', '.join(close)}?)" if close else ""
+            known = f"known terms: {sorted(self._terms)}"
+            raise KeyError(f"{where}: unknown {self.kind} term(s) {unknown}{hint}; {known}")
 
     def resolve(self, spec: dict[str, Any], where: str) -> dict[str, BoundTerm[T]]:
         """The terms of ``spec`` that are on, in its order, each split into its settings and its bound parameters.
