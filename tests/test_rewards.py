@@ -368,6 +368,8 @@ def test_a_term_set_to_none_is_off_and_a_term_without_a_group_or_weight_is_refus
         resolve_reward_terms({"collision": -1.0}, DT)  # the layout before one group per term
     with pytest.raises(KeyError, match=r"rewards.collision: missing 'weight'"):
         resolve_reward_terms({"collision": {}}, DT)
+    with pytest.raises(KeyError, match=r"rewards.scales / rewards.params: each reward is now its own group"):
+        resolve_reward_terms({"scales": {"collision": -1.0}}, DT)
 
 
 def test_resolve_go2_config():

@@ -43,6 +43,9 @@ def resolve_reward_terms(rewards: dict[str, Any], dt: float) -> dict[str, tuple[
         ValueError: a term whose config is not a group.
     """
     terms = reward_terms(rewards)
+    if {"scales", "params"} & set(terms):  # a config class written for the layout before one group per term
+        old = "rewards.scales / rewards.params: each reward is now its own group, rewards.<name>"
+        raise KeyError(f"{old}, holding its weight and its parameters (docs/guides/tasks_and_policies.md)")
     REWARDS.lookup(terms, "rewards")
     on = {}
     for name, cfg in terms.items():
