@@ -83,7 +83,7 @@ def add_run_args(
         default=[],
         metavar="KEY=VALUE",
         help="override one config setting, repeatable: env.<path> or train.<path>, e.g. "
-        "env.rewards.scales.feet_air_time=1.0 or train.algorithm.entropy_coef=0.005 (a Python literal, else a "
+        "env.rewards.feet_air_time.weight=1.0 or train.algorithm.entropy_coef=0.005 (a Python literal, else a "
         f"string; default: none).{saved}",
     )
     add_verbose_arg(p)
@@ -143,7 +143,7 @@ def policy_parser(description: str, task: str, num_envs: int) -> argparse.Argume
 
 
 def parse_setting(text: str) -> tuple[str, str, object]:
-    """``env.rewards.scales.x=1.0`` -> ("env", "rewards.scales.x", 1.0). The value is a Python literal or a string."""
+    """``env.rewards.x.weight=1.0`` -> ("env", "rewards.x.weight", 1.0). The value is a Python literal or a string."""
     key, sep, raw = text.partition("=")
     target, dot, path = key.strip().partition(".")
     if not sep or target not in ("env", "train") or not dot or not path:
@@ -206,7 +206,9 @@ def apply_overrides(env_cfg, train_cfg, args) -> None:
         r.checkpoint = args.checkpoint
     for text in given("set") or []:
         target, path, value = parse_setting(text)
-        set_dotted(env_cfg if target == "env" else train_cfg, path, value)
+        note = set_dotted(env_cfg if target == "env" else train_cfg, path, value, prefix=f"{target}.")
+        if note:
+            print(f"note: {note}", file=sys.stderr)  # an old key, set at its place of today
     check_options(args)
     check_train_cfg(train_cfg)
 
