@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import legged_traverse
 from legged_traverse.eval.report_files import Outputs, output_folder
+from legged_traverse.paths import RESULTS_DIR
 from legged_traverse.utils.cli import add_logs_root_arg, new_parser, one_line_errors
 from legged_traverse.utils.provenance import PROVENANCE_PREFIX, provenance
 
-RESULTS_DIR = os.path.join(legged_traverse.ROOT_DIR, "docs", "results")
 TEXT_SUFFIXES = (".md", ".csv", ".json", ".jsonl")
 
 
