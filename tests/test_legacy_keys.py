@@ -142,4 +142,4 @@ def test_the_next_slice_resumes_the_fine_tune_without_drift_in_either_key_versio
         for path, value in [*recipe.values(), proportions, *keys]:
             set_dotted(cfg, path, value)
         drift = differences(saved, class_to_dict(cfg), tuple(sorted(set(saved) - {"task"})))
-        assert [line.split(":")[0] for line in drift] == ["asset.file", "sim.cuda_graph_step"], drift
+        assert [line.split(":")[0] for line in drift] == ["sim.cuda_graph_step"], drift

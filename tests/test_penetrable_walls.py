@@ -201,7 +201,7 @@ def test_a_robot_in_a_penetrable_wall_gets_no_label_but_a_penetration_and_in_a_s
     reset_at(env, 0)
     place_in_the_wall(env, crack)
     assert not env.collision_labels[crack].any()
-    depth = REWARDS["wall_penetration"](env)
+    depth = REWARDS["wall_penetration"].fn(env)
     assert (depth[crack] > 0.01).all()
     assert env.collision_domain[crack].any()  # the critic still sees the walls
 
@@ -209,7 +209,7 @@ def test_a_robot_in_a_penetrable_wall_gets_no_label_but_a_penetration_and_in_a_s
     assert not env.penetrable_walls.penetrable.any()
     place_in_the_wall(env, crack)
     assert env.collision_labels[crack].any(dim=1).all()
-    assert (REWARDS["wall_penetration"](env) == 0.0).all()
+    assert (REWARDS["wall_penetration"].fn(env) == 0.0).all()
 
 
 def test_steps_make_no_host_syncs_and_log_the_solid_fraction(env):
