@@ -140,7 +140,7 @@ def test_without_the_curriculum_every_wall_is_solid():
 def make_cfg(n: int = 4, **penetrable):
     cfg, _ = task_registry.make_cfgs("go2_traverse")
     cfg.env.num_envs = n
-    cfg.noise.add_noise = False
+    cfg.observations.add_noise = False
     cfg.events.push = None
     cfg.obstacles.proportions = {"crack": 1.0, "tunnel": 1.0}
     cfg.obstacles.overrides = {"crack": {"train_range": [WIDTH, WIDTH]}}  # one width at every level
@@ -157,7 +157,7 @@ def test_the_env_checks_the_settings_at_start_up():
 @pytest.fixture(scope="module")
 def env():
     cfg = make_cfg(types=["crack"], solid_from_step=SOLID_FROM, solid_full_step=SOLID_FULL)
-    cfg.rewards.scales.wall_penetration = -10.0
+    cfg.rewards.wall_penetration.weight = -10.0
     torch.manual_seed(0)
     return task_registry.make_env("go2_traverse", cfg, verbose=False)
 
@@ -201,7 +201,7 @@ def test_a_robot_in_a_penetrable_wall_gets_no_label_but_a_penetration_and_in_a_s
     reset_at(env, 0)
     place_in_the_wall(env, crack)
     assert not env.collision_labels[crack].any()
-    depth = REWARDS["wall_penetration"](env)
+    depth = REWARDS["wall_penetration"].fn(env)
     assert (depth[crack] > 0.01).all()
     assert env.collision_domain[crack].any()  # the critic still sees the walls
 
@@ -209,7 +209,7 @@ def test_a_robot_in_a_penetrable_wall_gets_no_label_but_a_penetration_and_in_a_s
     assert not env.penetrable_walls.penetrable.any()
     place_in_the_wall(env, crack)
     assert env.collision_labels[crack].any(dim=1).all()
-    assert (REWARDS["wall_penetration"](env) == 0.0).all()
+    assert (REWARDS["wall_penetration"].fn(env) == 0.0).all()
 
 
 def test_steps_make_no_host_syncs_and_log_the_solid_fraction(env):

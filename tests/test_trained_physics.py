@@ -8,6 +8,8 @@ import os
 
 import legged_traverse.tasks  # noqa: F401  (registers the tasks)
 from legged_traverse.registry import task_registry
+from legged_traverse.utils.config import class_to_dict
+from legged_traverse.utils.legacy_keys import current_form
 from legged_traverse.utils.trained_physics import RUNTIME_KEYS, apply_trained_physics
 
 SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "resources", "policies")
@@ -55,16 +57,13 @@ def test_every_control_and_sim_setting_of_the_run_is_restored_but_the_runtime_on
     with open(tmp_path / "env_cfg.json", "w") as f:
         json.dump(recorded, f)
     cfg, _ = task_registry.make_cfgs("go2_flat")
-    nconmax, positive = cfg.sim.nconmax, cfg.rewards.only_positive_rewards
+    nconmax, positive, damping = cfg.sim.nconmax, cfg.rewards.only_positive_rewards, dict(cfg.control.damping)
     lines = apply_trained_physics(cfg, str(tmp_path / "model_1.pt"), ["env.control.damping=0.7"])
-    assert (cfg.control.stiffness, cfg.control.decimation, cfg.sim.dt, cfg.sim.solver_iterations) == (
-        25.0,
-        2,
-        0.0025,
-        6,
-    )
-    assert isinstance(cfg.control.stiffness, float)  # JSON's 25 read as the setting's type
-    assert cfg.control.damping == 0.5  # --set names it: the command line wins (apply_overrides sets it)
+    assert (cfg.control.decimation, cfg.sim.dt, cfg.sim.solver_iterations) == (2, 0.0025, 6)
+    # a run's single gain (the keys of its day) is every joint's gain today, read as the setting's type
+    assert cfg.control.stiffness == dict.fromkeys(damping, 25.0)
+    assert all(isinstance(v, float) for v in cfg.control.stiffness.values())
+    assert cfg.control.damping == damping  # --set names it: the command line wins (apply_overrides sets it)
     assert cfg.sim.nconmax == nconmax and cfg.sim.use_cuda_graph is True  # capacity and execution stay this machine's
     assert cfg.rewards.only_positive_rewards == positive
     assert sorted(line.split(" = ")[0] for line in lines) == [
@@ -82,6 +81,7 @@ def test_shipped_policies_load_with_their_recorded_physics():
         cfg, _ = task_registry.make_cfgs(recorded["task"])
         ckpt = next(f for f in os.listdir(os.path.join(SHIPPED, name)) if f.endswith(".pt"))
         apply_trained_physics(cfg, os.path.join(SHIPPED, name, ckpt))
+        recorded = current_form(recorded, like=class_to_dict(cfg))  # the run's keys of its day, in today's
         for group in ("control", "sim"):
             for key, value in recorded[group].items():
                 if f"{group}.{key}" not in RUNTIME_KEYS:

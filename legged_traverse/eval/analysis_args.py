@@ -11,10 +11,10 @@ import argparse
 
 import torch
 
-import legged_traverse
 from legged_traverse.eval.policies import SHIPPED_TRAVERSE
 from legged_traverse.eval.protocol import EVAL_EPISODE_S, EVAL_SPEED, RANGES, EvalProtocol
 from legged_traverse.eval.report_files import Outputs
+from legged_traverse.paths import LOGS_DIR
 from legged_traverse.utils.cli import add_logs_root_arg, add_run_args, default_device, new_parser
 from legged_traverse.utils.provenance import provenance, provenance_line
 
@@ -79,7 +79,7 @@ def outputs(args: argparse.Namespace, script: str, argv: list[str] | None) -> Ou
     ``argv`` is what ``main`` was given (None: the process's arguments): the recorded command.
     """
     record = provenance(f"legged_traverse.scripts.{script}", argv, args.seed, args.device)
-    return Outputs.for_run(args.out_dir, args.logs_root or legged_traverse.LOGS_DIR, script, record)
+    return Outputs.for_run(args.out_dir, args.logs_root or LOGS_DIR, script, record)
 
 
 def protocol_lines(protocol: EvalProtocol, policies: str = "per policy", record: dict | None = None) -> list[str]:

@@ -85,7 +85,7 @@ def add_run_args(
         default=[],
         metavar="KEY=VALUE",
         help="override one config setting, repeatable: env.<path> or train.<path>, e.g. "
-        "env.rewards.scales.feet_air_time=1.0 or train.algorithm.entropy_coef=0.005 (a Python literal, else a "
+        "env.rewards.feet_air_time.weight=1.0 or train.algorithm.entropy_coef=0.005 (a Python literal, else a "
         f"string; default: none).{saved}",
     )
     add_verbose_arg(p)

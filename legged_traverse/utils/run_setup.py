@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import random
+import sys
 from collections.abc import Iterable
 
 import numpy as np
@@ -13,7 +14,7 @@ from legged_traverse.utils.config import set_dotted
 
 
 def parse_setting(text: str) -> tuple[str, str, object]:
-    """``env.rewards.scales.x=1.0`` -> ("env", "rewards.scales.x", 1.0). The value is a Python literal or a string."""
+    """``env.rewards.x.weight=1.0`` -> ("env", "rewards.x.weight", 1.0). The value is a Python literal or a string."""
     key, sep, raw = text.partition("=")
     target, dot, path = key.strip().partition(".")
     if not sep or target not in ("env", "train") or not dot or not path:
@@ -49,4 +50,6 @@ def apply_settings(env_cfg, train_cfg, settings: Iterable[str]) -> None:
     """Apply ``KEY=VALUE`` settings (``--set``'s form, :func:`parse_setting`) to fresh config instances, in order."""
     for text in settings:
         target, path, value = parse_setting(text)
-        set_dotted(env_cfg if target == "env" else train_cfg, path, value)
+        note = set_dotted(env_cfg if target == "env" else train_cfg, path, value, prefix=f"{target}.")
+        if note:
+            print(f"note: {note}", file=sys.stderr)  # an old key, set at its place of today

@@ -15,6 +15,7 @@ import json
 import os
 
 from legged_traverse.utils.config import class_to_dict, is_config_node
+from legged_traverse.utils.legacy_keys import current_form
 
 TRAINED_GROUPS = ("control", "sim")
 # Capacity and execution, not physics: a run's buffer sizes may be too small for harder evaluation courses, and CUDA
@@ -49,6 +50,7 @@ def apply_trained_physics(env_cfg, checkpoint_path: str, cli_settings: list[str]
     if found is None:
         return []
     recorded, path = found
+    recorded = current_form(recorded, like=class_to_dict(env_cfg))  # a run's keys of its day, in today's
     explicit = {s.split("=", 1)[0].strip().removeprefix("env.") for s in cli_settings or []}
     lines = []
     for group in TRAINED_GROUPS:
@@ -71,6 +73,10 @@ def _restore(node, recorded, where: str, explicit: set[str], path: str) -> list[
             continue
         if key in recorded:
             value = _like(current, recorded[key])
+            if isinstance(value, dict) and isinstance(current, dict):  # per joint: a --set of one joint still wins
+                value = {
+                    k: current[k] if f"{dotted}.{k}" in explicit else _like(current.get(k), v) for k, v in value.items()
+                }
         elif dotted in LEGACY_VALUES:
             value = LEGACY_VALUES[dotted]
         else:
