@@ -16,6 +16,8 @@ from legged_traverse.utils.math import (
     quat_from_angle_axis,
     quat_rotate,
     quat_rotate_inverse,
+    rotation_map,
+    rotation_rows,
     wrap_to_pi,
     yaw_from_quat,
 )
@@ -232,3 +234,28 @@ def test_roll_from_gravity_reads_the_roll_of_a_rolled_base():
     angles = torch.tensor([-0.7, 0.0, 0.3, 1.2])
     q = quat_from_angle_axis(angles, torch.tensor([1.0, 0.0, 0.0]).expand(4, 3))
     torch.testing.assert_close(roll_from_gravity(projected_gravity(q)), angles)
+
+
+def test_rotation_rows_are_the_rotation_and_gravity_in_the_body_frame(rng):
+    q = normalize(torch.tensor(rng.normal(size=(64, 4))))
+    v = torch.tensor(rng.normal(size=(64, 3)))
+    rows = rotation_rows(q)
+    torch.testing.assert_close((v.unsqueeze(1) @ rows[:, :3]).squeeze(1), quat_rotate_inverse(q, v))
+    for k in range(3):  # row k: world axis k in the body frame
+        axis = torch.zeros(64, 3, dtype=q.dtype)
+        axis[:, k] = 1.0
+        torch.testing.assert_close(rows[:, k], quat_rotate_inverse(q, axis))
+    torch.testing.assert_close(rows[:, 3], projected_gravity(q))
+    torch.testing.assert_close(rotation_rows(q, rotation_map(q.dtype, q.device)), rows)
+
+
+def test_a_strided_selector_is_a_view_only_where_asked():
+    from legged_traverse.utils.views import selector
+
+    assert selector([2, 3, 4]) == slice(2, 5)
+    assert isinstance(selector([0, 3, 6, 9]), torch.Tensor)  # by default a gather: the reader gets a copy
+    assert selector([0, 3, 6, 9], strided=True) == slice(0, 10, 3)
+    x = torch.arange(12.0).view(1, 12)
+    assert x[:, selector([0, 3, 6, 9], strided=True)].tolist() == [[0.0, 3.0, 6.0, 9.0]]
+    assert isinstance(selector([0, 3, 7], strided=True), torch.Tensor)  # not evenly spaced
+    assert isinstance(selector([9, 6, 3], strided=True), torch.Tensor)  # decreasing: not a slice

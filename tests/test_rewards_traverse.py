@@ -13,6 +13,7 @@ from legged_traverse.envs import rewards as base_rewards
 from legged_traverse.envs.rewards import REWARDS, reward
 from legged_traverse.robots import go2
 from legged_traverse.utils.math import quat_from_angle_axis, yaw_from_quat
+from legged_traverse.utils.views import selector
 
 MODULE = "legged_traverse.tasks.traverse.rewards"
 N, A, FEET, LINKS = 4, 12, 4, len(go2.LINK_BODIES)
@@ -101,6 +102,7 @@ def make_state(n: int = N, cfg=None, **overrides) -> types.SimpleNamespace:
         setattr(s, k, v)
     if "base_yaw" not in overrides:  # the env derives it from base_quat at every state read
         s.base_yaw = yaw_from_quat(s.base_quat)
+    s.hip_dofs = selector(s.hip_dof_idx, strided=True)  # as the env selects them (model_indices)
     return s
 
 

@@ -30,7 +30,7 @@ from legged_traverse.sim.warp_sim import SimOptions, WarpSim
 from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg
 from legged_traverse.utils.host_syncs import env_mask, put_rows
-from legged_traverse.utils.math import quat_rotate_inverse
+from legged_traverse.utils.math import rotation_rows
 from legged_traverse.utils.views import vector_rows
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
@@ -279,12 +279,12 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         qpos, qvel = self.sim.qpos, self.sim.qvel
         self.base_pos = qpos[:, 0:3]
         self.base_quat = qpos[:, 3:7]
-        # into the base frame in one rotation: the free joint's world-frame linear velocity, gravity, and world x and y
-        # (R^T e_x and R^T e_y are the first two rows of R, whose first column is the heading: yaw = atan2(R10, R00))
-        world = torch.cat([qvel[:, None, 0:3], self._world_axes.expand(self.num_envs, 3, 3)], dim=1)
-        base = quat_rotate_inverse(self.base_quat.unsqueeze(1), world)
-        self.base_lin_vel, self.projected_gravity, x_row, y_row = base.unbind(1)
-        self.base_yaw = torch.atan2(y_row[:, 0], x_row[:, 0])
+        # R(q)'s rows and gravity in the base frame in one product; the free joint's world-frame velocity is v @ R, and
+        # R's first column is the heading: yaw = atan2(R10, R00)
+        rows = rotation_rows(self.base_quat, self._rotation_map)
+        self.base_lin_vel = (qvel[:, None, 0:3] @ rows[:, :3]).squeeze(1)
+        self.projected_gravity = rows[:, 3]
+        self.base_yaw = torch.atan2(rows[:, 1, 0], rows[:, 0, 0])
         self.base_ang_vel = qvel[:, 3:6]  # free joint: angular velocity is already in the body frame
         self.dof_pos = qpos[:, self._dof_q]
         self.dof_vel = qvel[:, self._dof_v]

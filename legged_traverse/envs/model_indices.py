@@ -12,6 +12,7 @@ import torch
 
 from legged_traverse.sim.actuators import actuator_joints
 from legged_traverse.sim.warp_sim import body_ids
+from legged_traverse.utils.math import rotation_map
 from legged_traverse.utils.views import selector
 
 
@@ -54,6 +55,7 @@ def index_model(env) -> None:
     if unknown_hips:
         raise KeyError(f"asset.hip_joints names unknown joints {unknown_hips}")
     env.hip_dof_idx = torch.tensor([env.joint_names.index(h) for h in hips], device=dev, dtype=torch.long)
+    env.hip_dofs = selector(env.hip_dof_idx, dev, strided=True)  # the same, as a view where evenly spaced
     env.penalized_idx = select(list(c.asset.penalize_contacts_on))
     env.termination_idx = select(list(c.asset.terminate_after_contacts_on))
     adr = torch.tensor(env.scene.floor_contacts.adr, device=dev, dtype=torch.long)
@@ -69,4 +71,4 @@ def index_model(env) -> None:
     env._dof_q, env._dof_v = selector(env.qpos_idx, dev), selector(env.qvel_idx, dev)
     env._penalized, env._feet = selector(env.penalized_idx, dev), selector(env.feet_idx, dev)
     env._feet_bodies = selector(env.feet_body_ids, dev)
-    env._world_axes = torch.tensor([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], device=dev)  # g, x, y
+    env._rotation_map = rotation_map(torch.float, dev)  # qpos's quaternion products -> the base's rotation rows

@@ -183,9 +183,8 @@ def termination(s) -> torch.Tensor:
 @reward
 def dof_pos_limits(s) -> torch.Tensor:
     """How far joints are past the soft limits [rad]."""
-    below = (s.dof_pos_soft_limits[:, 0] - s.dof_pos).clip(min=0.0)
-    above = (s.dof_pos - s.dof_pos_soft_limits[:, 1]).clip(min=0.0)
-    return torch.sum(below + above, dim=1)
+    inside = torch.clamp(s.dof_pos, s.dof_pos_soft_limits[:, 0], s.dof_pos_soft_limits[:, 1])
+    return torch.sum(torch.abs(s.dof_pos - inside), dim=1)  # below the lower limit plus above the upper one
 
 
 @reward

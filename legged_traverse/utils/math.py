@@ -21,6 +21,8 @@ __all__ = [
     "quat_from_angle_axis",
     "quat_rotate",
     "quat_rotate_inverse",
+    "rotation_map",
+    "rotation_rows",
     "wrap_to_pi",
     "yaw_from_quat",
 ]
@@ -174,6 +176,45 @@ def projected_gravity(q: torch.Tensor) -> torch.Tensor:
     gy = -2.0 * (w * x + y * z)
     gz = 2.0 * (x * x + y * y) - 1.0
     return torch.stack((gx, gy, gz), dim=-1)
+
+
+def rotation_map(dtype: torch.dtype, device) -> torch.Tensor:
+    """The constant (16, 12) map from the products ``q_i q_j`` of a unit quaternion to the rows of R(q) and -R_2.
+
+    Each entry of ``R`` is a sum of such products (``1 = w² + x² + y² + z²``), so ``R`` is one matrix product away.
+    """
+    terms = {  # (row, column): {(i, j): coefficient} over q = (w, x, y, z)
+        (0, 0): {(0, 0): 1, (1, 1): 1, (2, 2): -1, (3, 3): -1},
+        (0, 1): {(1, 2): 2, (0, 3): -2},
+        (0, 2): {(1, 3): 2, (0, 2): 2},
+        (1, 0): {(1, 2): 2, (0, 3): 2},
+        (1, 1): {(0, 0): 1, (1, 1): -1, (2, 2): 1, (3, 3): -1},
+        (1, 2): {(2, 3): 2, (0, 1): -2},
+        (2, 0): {(1, 3): 2, (0, 2): -2},
+        (2, 1): {(2, 3): 2, (0, 1): 2},
+        (2, 2): {(0, 0): 1, (1, 1): -1, (2, 2): -1, (3, 3): 1},
+    }
+    m = torch.zeros(16, 12, dtype=torch.float64)
+    for (row, col), coefficients in terms.items():
+        for (i, j), c in coefficients.items():
+            m[4 * i + j, 3 * row + col] = c
+            m[4 * i + j, 9 + col] -= c if row == 2 else 0  # the fourth row: -R_2, gravity in the body frame
+    return m.to(dtype=dtype, device=device)
+
+
+def rotation_rows(q: torch.Tensor, table: torch.Tensor | None = None) -> torch.Tensor:
+    """The rows of the rotation matrix R(q) (body -> world) and -R_2, in two kernels. Shape: (N, 4) -> (N, 4, 3).
+
+    Row ``k < 3`` is ``R^T e_k`` read as a row (world axis ``k`` in the body frame); row 3 is gravity ``(0, 0, -1)`` in
+    the body frame (:func:`projected_gravity`). A world vector ``v`` in the body frame is ``v @ R``, i.e.
+    ``v[..., None, :] @ rotation_rows(q)[..., :3, :]``. ``table`` is :func:`rotation_map`'s matrix, passed in
+    to keep a hot loop free of the small host-to-device copy. Assumes unit quaternions, as MuJoCo keeps them.
+    """
+    _check_last_dim(q, 4, "q")
+    if table is None:
+        table = rotation_map(q.dtype, q.device)
+    products = (q.unsqueeze(-1) * q.unsqueeze(-2)).flatten(-2)  # (N, 16): q_i q_j
+    return (products @ table).unflatten(-1, (4, 3))
 
 
 def roll_from_gravity(gravity: torch.Tensor) -> torch.Tensor:

@@ -10,16 +10,21 @@ from __future__ import annotations
 import torch
 
 
-def selector(ids, device=None) -> slice | torch.Tensor:
+def selector(ids, device=None, strided: bool = False) -> slice | torch.Tensor:
     """``slice(a, b)`` if ``ids`` are the consecutive integers ``a .. b-1``, else ``ids`` as a long tensor.
 
     Args:
         ids: Indices (a list, tuple or 1-d tensor), non-empty for a slice.
         device: Device of the tensor returned when the indices are not consecutive.
+        strided: Also a slice ``slice(a, b, step)`` for evenly spaced increasing indices (e.g. one joint of each leg).
+            A view follows later writes to the tensor it reads, so take it only where the reader expects that.
     """
     values = [int(i) for i in (ids.tolist() if isinstance(ids, torch.Tensor) else ids)]
     if values and values == list(range(values[0], values[0] + len(values))):
         return slice(values[0], values[0] + len(values))
+    step = values[1] - values[0] if len(values) > 1 else 0
+    if strided and step > 0 and values == list(range(values[0], values[-1] + 1, step)):
+        return slice(values[0], values[-1] + 1, step)
     return torch.tensor(values, dtype=torch.long, device=device)
 
 

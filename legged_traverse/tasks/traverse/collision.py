@@ -39,10 +39,10 @@ def grid_offsets(size: tuple[float, float, float], resolution: float, device=Non
 
 def grid_points(base_pos: torch.Tensor, yaw: torch.Tensor, offsets: torch.Tensor) -> torch.Tensor:
     """World coordinates of the grid points: offsets turned by the yaw only, around the base. Shape: (n, p, 3)."""
-    c, s = torch.cos(yaw).view(-1, 1), torch.sin(yaw).view(-1, 1)
-    ox, oy, oz = offsets.unbind(1)
-    turned = torch.stack([c * ox - s * oy, s * ox + c * oy, oz.expand(c.shape[0], -1)], dim=2)
-    return base_pos.unsqueeze(1) + turned
+    c, s = torch.cos(yaw), torch.sin(yaw)
+    zero, one = torch.zeros_like(c).expand(3, -1), torch.ones_like(c)  # one kernel each
+    turn_t = torch.stack([c, s, zero[0], -s, c, zero[1], zero[2], zero[2], one], dim=1).view(-1, 3, 3)  # R_z^T
+    return torch.baddbmm(base_pos.unsqueeze(1), offsets.expand(c.shape[0], -1, -1), turn_t)  # base + offsets R^T
 
 
 def occupancy(

@@ -12,8 +12,8 @@ command sampler) and returns a fresh tensor of shape (num_envs,). Penalties
 are returned positive; the sign lives in the config weight (e.g. Table III's −0.5 for Hip Position).
 
 State read here, beyond that of the base terms:
-    ``base_yaw`` (n,) the heading of ``base_quat`` [rad]; ``hip_dof_idx`` LongTensor of the 4 hip joints in the order
-    FL, FR, RL, RR;
+    ``base_yaw`` (n,) the heading of ``base_quat`` [rad]; ``hip_dofs`` the 4 hip joints in the order FL, FR, RL,
+    RR (``hip_dof_idx`` as a slice where evenly spaced, else a LongTensor);
     ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
     ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
@@ -78,9 +78,9 @@ def goal_velocity(s, k_positive: float, k_negative: float) -> torch.Tensor:
     """
     v_cmd, p, moving = _speed_along_heading(s)
     safe_cmd = v_cmd.clamp(min=max(float(s.cfg.commands.small_command_threshold), 1e-6))  # v_cmd where moving
-    ratio = torch.abs(torch.minimum(p, safe_cmd) / safe_cmd)
-    gain = k_positive * (p > 0) + k_negative * (p < 0)
-    return gain * ratio * moving
+    # L · |min(p, v_cmd) / v_cmd| as one signed product: the ratio is negative exactly where p < 0, and 0 at p = 0
+    gain = torch.full_like(p, -k_negative).masked_fill_(p > 0, k_positive)
+    return gain * (torch.minimum(p, safe_cmd) / safe_cmd) * moving
 
 
 @reward
@@ -133,12 +133,12 @@ def hip_position(s, guide_weight: float, natural_weight: float) -> torch.Tensor:
     W1 = ``guide_weight``, W2 = ``natural_weight`` (both 0.5 in the paper); the config weight
     carries Table III's −0.5.
     """
-    q = s.dof_pos[:, s.hip_dof_idx]  # FL, FR, RL, RR
-    # sums across each axle (FL + FR, RL + RR) and differences along each side (FL - RL, FR - RR), from views of q
-    pairs = torch.cat([q[:, 0::2] + q[:, 1::2], q[:, 0:2] - q[:, 2:4]], dim=1)
-    guide = torch.sum(torch.square(pairs), dim=1)
-    natural = torch.sum(torch.square(s.default_dof_pos[:, s.hip_dof_idx] - q), dim=1)
-    return guide_weight * guide + natural_weight * natural
+    q = s.dof_pos[:, s.hip_dofs]  # FL, FR, RL, RR (hip_dof_idx; a view where evenly spaced)
+    # sums across each axle (FL + FR, RL + RR), differences along each side (FL - RL, FR - RR), and the deviation
+    # from the default pose, squared and summed in one kernel: (n, 2), GuidePos and NaturalPos
+    parts = torch.cat([q[:, 0::2] + q[:, 1::2], q[:, 0:2] - q[:, 2:4], q - s.default_dof_pos[:, s.hip_dofs]], dim=1)
+    guide_natural = torch.square(parts).unflatten(1, (2, 4)).sum(dim=2)
+    return torch.add(guide_weight * guide_natural[:, 0], guide_natural[:, 1], alpha=natural_weight)
 
 
 @reward
