@@ -86,3 +86,14 @@ def test_shipped_policies_load_with_their_recorded_physics():
             for key, value in recorded[group].items():
                 if f"{group}.{key}" not in RUNTIME_KEYS:
                     assert getattr(getattr(cfg, group), key) == value, (name, group, key)
+
+
+def test_a_set_of_an_old_key_wins_where_that_setting_lives_today(tmp_path):
+    with open(tmp_path / "env_cfg.json", "w") as f:
+        json.dump({"control": {"clip_actions": 7.0, "decimation": 2, "clamp_targets_to_joint_range": False}}, f)
+    cfg, _ = task_registry.make_cfgs("go2_flat")
+    clip = cfg.control.clip_actions
+    # legged_gym's normalization.clip_actions is control.clip_actions today (utils/legacy_keys.py)
+    lines = apply_trained_physics(cfg, str(tmp_path / "model_1.pt"), ["env.normalization.clip_actions=50.0"])
+    assert cfg.control.clip_actions == clip and cfg.control.decimation == 2  # the command line sets it
+    assert [line.split(" = ")[0] for line in lines] == ["control.decimation"]

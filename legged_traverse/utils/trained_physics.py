@@ -15,7 +15,8 @@ import json
 import os
 
 from legged_traverse.utils.config import class_to_dict, is_config_node
-from legged_traverse.utils.legacy_keys import current_form
+from legged_traverse.utils.legacy_keys import current_form, translate
+from legged_traverse.utils.run_setup import parse_setting
 
 TRAINED_GROUPS = ("control", "sim")
 # Capacity and execution, not physics: a run's buffer sizes may be too small for harder evaluation courses, and CUDA
@@ -51,13 +52,23 @@ def apply_trained_physics(env_cfg, checkpoint_path: str, cli_settings: list[str]
         return []
     recorded, path = found
     recorded = current_form(recorded, like=class_to_dict(env_cfg))  # a run's keys of its day, in today's
-    explicit = {s.split("=", 1)[0].strip().removeprefix("env.") for s in cli_settings or []}
+    explicit = _set_paths(env_cfg, cli_settings or [])
     lines = []
     for group in TRAINED_GROUPS:
         node = getattr(env_cfg, group, None)
         if node is not None:
             lines += _restore(node, recorded.get(group), group, explicit, path)
     return lines
+
+
+def _set_paths(env_cfg, cli_settings: list[str]) -> set[str]:
+    """The env settings that ``--set`` names, in today's keys (an old key counts where it now lives)."""
+    paths = set()
+    for text in cli_settings:
+        target, key, value = parse_setting(text)
+        if target == "env":
+            paths.update(new for new, _ in translate(env_cfg, key, value)[0])
+    return paths
 
 
 def _restore(node, recorded, where: str, explicit: set[str], path: str) -> list[str]:
