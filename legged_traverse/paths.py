@@ -14,5 +14,4 @@ RESOURCES_DIR = os.path.join(ROOT_DIR, "resources")
 ROBOTS_DIR = os.path.join(RESOURCES_DIR, "robots")  # MJCF models, one folder per robot
 POLICIES_DIR = os.path.join(RESOURCES_DIR, "policies")  # the shipped policies, one run folder each
 RESULTS_DIR = os.path.join(ROOT_DIR, "docs", "results")  # evaluation results (JSONL, tables)
-FIGURES_DIR = os.path.join(ROOT_DIR, "docs", "figures")
 TOOLS_DIR = os.path.join(ROOT_DIR, "tools")  # shell scripts for GPU machines (tools/README.md)

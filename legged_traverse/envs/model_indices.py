@@ -58,8 +58,6 @@ def index_model(env) -> None:
     env.hip_dofs = selector(env.hip_dof_idx, dev, strided=True)  # the same, as a view where evenly spaced
     env.penalized_idx = select(list(c.asset.penalize_contacts_on))
     env.termination_idx = select(list(c.asset.terminate_after_contacts_on))
-    adr = torch.tensor(env.scene.floor_contacts.adr, device=dev, dtype=torch.long)
-    env.floor_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)  # (num_links, 3)
     env.base_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, links[0]) if links else 1
     env.nominal_base_mass = float(m.body_mass[env.base_body])
     env.nominal_base_ipos = torch.tensor(m.body_ipos[env.base_body], device=dev, dtype=torch.float)

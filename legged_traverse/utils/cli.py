@@ -13,7 +13,6 @@ from legged_traverse.utils.declared_ranges import check_options, check_train_cfg
 from legged_traverse.utils.run_setup import (  # noqa: F401  (default_device, seed_everything: the scripts' names)
     apply_settings,
     default_device,
-    parse_setting,
     seed_everything,
 )
 

@@ -86,8 +86,6 @@ class LeggedTraverse(LeggedRobot):
         start_x, resolution = float(self.cfg.obstacles.start_x), float(cd.resolution)
         for line in collision.thin_obstacle_lines(self.course.obstacles, self.course.values, start_x, resolution):
             warnings.warn(line, collision.ThinObstacleWarning, stacklevel=2)  # Python shows each line once
-        adr = torch.tensor(self.scene.obstacle_contacts.adr, device=dev, dtype=torch.long)
-        self.obstacle_force_idx = adr.unsqueeze(1) + 1 + torch.arange(3, device=dev)
         self.is_foot = torch.zeros(len(self.link_names), dtype=torch.bool, device=dev)
         self.is_foot[self.feet_idx] = True
         self.slot_geoms = torch.tensor(self.scene.slot_geoms, device=dev, dtype=torch.long)
@@ -228,13 +226,12 @@ class LeggedTraverse(LeggedRobot):
         are rewritten, the others with what they held.
         """
         mask = env_mask(envs, self.num_envs)
-        keep = mask.view(-1, 1, 1)
         centers, halves = self.penetrable_walls.physical_boxes(self.course.centers, self.course.halves)
         pos, size, rbound, aabb_half = self._slot_views()
-        torch.where(keep, centers, pos, out=pos)
-        torch.where(keep, halves, size, out=size)
-        torch.where(keep, halves, aabb_half, out=aabb_half)
-        torch.where(mask.view(-1, 1), torch.norm(halves, dim=-1), rbound, out=rbound)
+        put_rows(mask, centers, pos)
+        put_rows(mask, halves, size)
+        put_rows(mask, halves, aabb_half)
+        put_rows(mask, torch.norm(halves, dim=-1), rbound)
 
     def _slot_views(self) -> tuple[torch.Tensor, ...]:
         """Views of the slot geoms' ``geom_pos``, ``geom_size``, ``geom_rbound`` and AABB half sizes, (n, slots, ...).
