@@ -36,6 +36,7 @@ from legged_traverse.utils.cli import (
     one_line_errors,
     seed_everything,
 )
+from legged_traverse.utils.provenance import card_name
 
 
 def _sync(device: str) -> None:
@@ -95,7 +96,7 @@ def benchmark(task: str, num_envs: int, device: str, steps: int, iterations: int
     ppo = iterations * train_cfg.runner.num_steps_per_env * num_envs / ppo_s
     env.check_health()
 
-    card = torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu"
+    card = card_name(device)
     return {
         "task": task,
         "num_envs": num_envs,

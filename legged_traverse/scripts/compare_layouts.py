@@ -26,7 +26,7 @@ from legged_traverse.eval.report_files import Outputs
 from legged_traverse.registry import task_registry
 from legged_traverse.sim.scene import build_scene
 from legged_traverse.sim.warp_sim import SimOptions, WarpSim
-from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
+from legged_traverse.terrain.course import ObstacleCourse
 from legged_traverse.terrain.obstacles import Obstacle, level_values
 from legged_traverse.utils.cli import (
     add_device_arg,
@@ -36,7 +36,7 @@ from legged_traverse.utils.cli import (
     new_parser,
     one_line_errors,
 )
-from legged_traverse.utils.provenance import provenance
+from legged_traverse.utils.provenance import card_name, provenance
 
 CELL = 4.0  # [m] grid pitch of the shared course
 
@@ -105,25 +105,22 @@ def compare(num_envs: int, levels: int, steps: int, device: str, task: str = "go
     cfg, _ = task_registry.make_cfgs(task)
     if not hasattr(cfg, "obstacles"):
         raise ValueError(f"task {task!r} has no obstacles to lay out")
-    obstacles, _ = make_obstacles(cfg.obstacles)
+    course = ObstacleCourse(types.SimpleNamespace(**vars(cfg.obstacles)), num_envs, device)
+    obstacles = course.obstacles
     out = {
         "task": task,
         "obstacle_types": [o.name for o in obstacles],
         "num_envs": num_envs,
         "device": device,
-        "card": torch.cuda.get_device_name(torch.device(device)) if device.startswith("cuda") else "cpu",
+        "card": card_name(device),
     }
 
     # slots: the task's scene and its own course code
-    scene = build_scene(
-        cfg.asset.file, list(cfg.asset.link_bodies), 0.005, 4, 8, obstacle_slots=max(o.num_boxes for o in obstacles)
-    )
+    scene = build_scene(cfg.asset.file, list(cfg.asset.link_bodies), 0.005, 4, 8, obstacle_slots=course.num_slots)
     fields = ("geom_pos", "geom_size", "geom_rbound", "geom_aabb")
     sim = WarpSim(
         scene.model, SimOptions(num_worlds=num_envs, device=device, nconmax=64, njmax=320, batched_fields=fields)
     )
-    oc = types.SimpleNamespace(**{k: v for k, v in vars(cfg.obstacles).items()})
-    course = ObstacleCourse(oc, num_envs, device)
     slots = torch.tensor(scene.slot_geoms, device=device)
     rows, cols = torch.arange(num_envs, device=device).unsqueeze(1), slots.unsqueeze(0)
     sim.model_view("geom_pos")[rows, cols] = course.centers

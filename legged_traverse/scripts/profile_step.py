@@ -38,6 +38,7 @@ from legged_traverse.utils.cli import (
     seed_everything,
 )
 from legged_traverse.utils.host_syncs import count_host_syncs
+from legged_traverse.utils.provenance import card_name
 
 # (owner attribute path relative to the env, method, section name); owners missing on a task are skipped.
 ENV_SECTIONS = (
@@ -223,7 +224,7 @@ def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) 
     timer.unwrap()
     env.check_health()
 
-    card = torch.cuda.get_device_name(dev) if dev.type == "cuda" else "cpu"
+    card = card_name(str(dev))
     return {
         "task": task,
         "num_envs": num_envs,

@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from legged_traverse.paths import ROOT_DIR
-from legged_traverse.sim.actuators import apply_pd_law
+from legged_traverse.sim.actuators import actuator_joints, apply_pd_law
 from legged_traverse.sim.scene import FLOOR_GEOM, add_contact_sensor
 from legged_traverse.utils.declared_ranges import check_options
 
@@ -82,7 +82,7 @@ def build_model(meta: dict, boxes: list) -> tuple[mujoco.MjModel, np.ndarray, np
         add_contact_sensor(spec, f"fall_contact_{body}", body, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
     m = spec.compile()
     order = [m.actuator_trnid[i, 0] for i in range(m.nu)]
-    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in order]
+    names = actuator_joints(m)
     if names != meta["joint_names"]:
         raise ValueError(f"policy joint order {meta['joint_names']} does not match the model's {names}")
     # policy.json files exported before the PD-law option were trained with targets clamped to the joint range

@@ -20,7 +20,7 @@ from legged_traverse.utils.config import class_to_dict, differences
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
-from legged_traverse.utils.trained_physics import apply_trained_physics
+from legged_traverse.utils.trained_physics import apply_trained_physics, recorded_env_cfg
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
 
 
@@ -91,12 +91,8 @@ def check_same_task(checkpoint: str, task: str) -> None:
     Raises:
         ValueError: the run names another task.
     """
-    path = os.path.join(os.path.dirname(os.path.abspath(checkpoint)), "env_cfg.json")
-    try:
-        with open(path) as f:
-            trained_on = json.load(f).get("task")
-    except (OSError, ValueError, AttributeError):
-        return  # no readable record: the networks' check in the runner still applies
+    found = recorded_env_cfg(checkpoint)  # None without a readable record: the runner's networks check still applies
+    trained_on = found[0].get("task") if found else None
     if trained_on and trained_on != task:
         raise ValueError(f"--resume: {checkpoint} was trained on task {trained_on!r}, not {task!r}")
 

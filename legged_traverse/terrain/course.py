@@ -9,7 +9,7 @@ from __future__ import annotations
 import torch
 
 from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle, level_values
-from legged_traverse.utils.host_syncs import env_mask, per_env
+from legged_traverse.utils.host_syncs import env_mask, per_env, put_rows
 
 PARKED_CENTER = (0.0, 0.0, -10.0)  # unused slots: below the floor, out of every robot's reach
 PARKED_HALF = (0.01, 0.01, 0.01)
@@ -130,11 +130,10 @@ class ObstacleCourse:
             return
         n, mask = self.num_envs, env_mask(envs, self.num_envs)
         drawn = torch.where(torch.rand(n, device=self.device) < 0.5, self._minus_one, self._one)
-        torch.where(mask, drawn, self.side, out=self.side)
+        put_rows(mask, drawn, self.side)
         row = torch.add(self._row_of_type, self.level, alpha=2) + (self.side > 0)
-        keep = mask.view(n, 1, 1)
-        torch.where(keep, self._box_centers[row], self.centers, out=self.centers)
-        torch.where(keep, self._box_halves[row], self.halves, out=self.halves)
+        put_rows(mask, self._box_centers[row], self.centers)
+        put_rows(mask, self._box_halves[row], self.halves)
 
     def update_levels(self, envs: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
         """Apply the paper's velocity-travel curriculum to finished episodes.
@@ -158,7 +157,7 @@ class ObstacleCourse:
         new = self.level + torch.where(up, self._one_level, self._minus_one_level) * moving
         overflow = new >= self.num_levels
         new = torch.where(overflow, torch.randint_like(new, 0, self.num_levels), new.clamp(min=0))
-        torch.where(mask, new, self.level, out=self.level)
+        put_rows(mask, new, self.level)
 
     def state_dict(self) -> dict:
         """The curriculum's progress (each env's type and level, and the type names), for checkpoints."""

@@ -260,6 +260,13 @@ def _set_one(cfg: Any, path: str, value: Any) -> None:
     setattr(node, leaf, value)
 
 
+def _at(d: Any, path: str) -> Any:
+    """The value at dotted ``path`` of nested dicts ``d``; ``{}`` where the path is not there."""
+    for name in path.split("."):
+        d = d.get(name, {}) if isinstance(d, dict) else {}
+    return d
+
+
 def _terms_off_left_out(saved: dict, now: dict) -> None:
     """Remove from both config dicts every term that is off in both (``None``, absent, or a reward of weight 0).
 
@@ -267,9 +274,8 @@ def _terms_off_left_out(saved: dict, now: dict) -> None:
     """
 
     def group(d: dict, path: str) -> dict:
-        for name in path.split("."):
-            d = d.get(name) if isinstance(d, dict) else None
-        return d if isinstance(d, dict) else {}
+        found = _at(d, path)
+        return found if isinstance(found, dict) else {}
 
     def off(terms: dict, name: str, rewards: bool) -> bool:
         cfg = terms.get(name)
@@ -303,11 +309,6 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
         One line per differing setting, sorted.
     """
 
-    def at(d: Any, path: str) -> Any:
-        for name in path.split("."):
-            d = d.get(name, {}) if isinstance(d, dict) else {}
-        return d
-
     def leaves(d: Any, prefix: str) -> dict[str, Any]:
         if not isinstance(d, dict):
             return {prefix: d}
@@ -321,7 +322,7 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
     _terms_off_left_out(saved, now)
     lines = []
     for g in groups:
-        a, b = leaves(at(saved, g), g), leaves(at(now, g), g)
+        a, b = leaves(_at(saved, g), g), leaves(_at(now, g), g)
         for path in sorted(set(a) | set(b)):
             if a.get(path, "(none)") != b.get(path, "(none)"):
                 lines.append(f"{path}: {a.get(path, '(none)')} -> {b.get(path, '(none)')}")
