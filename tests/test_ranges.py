@@ -118,7 +118,8 @@ def test_train_setting_outside_its_range_is_one_line(key, value, text):
     _set(train_cfg, key, value)
     with pytest.raises(ValueError) as e:
         check_train_cfg(train_cfg)
-    assert f"train.{key} = " in str(e.value) and text in str(e.value), str(e.value)
+    msg = str(e.value)
+    assert "\n" not in msg and f"train.{key} = " in msg and text in msg, msg
 
 
 def test_the_cli_holds_options_and_the_train_config_to_their_ranges():
