@@ -65,9 +65,10 @@ def evaluation_settings(env_cfg, speed: float, episode_s: float) -> None:
 
 
 def check_episode_s(episode_s: float, policy_dt: float) -> None:
-    """Raise ValueError unless an episode of ``episode_s`` seconds holds at least one evaluated step."""
-    if not episode_s > 0.0:
-        raise ValueError(f"--episode_s must be positive, got {episode_s}")
+    """Raise ValueError unless an episode of ``episode_s`` seconds holds at least one evaluated step.
+
+    Its declared range, (0, 3600] s, is held by ``EvalProtocol.apply``, before this.
+    """
     if episode_steps(episode_s, policy_dt) < 1:
         raise ValueError(f"--episode_s {episode_s} is shorter than two policy steps ({2 * policy_dt:g} s)")
 

@@ -29,9 +29,7 @@ def parse_speeds(text: str) -> list[float]:
         raise ValueError(f"--speeds {text!r}: expected comma-separated numbers, e.g. 0.2,0.5") from None
     if not speeds:
         raise ValueError(f"--speeds {text!r}: expected at least one speed")
-    why = RANGES.problem("--speeds", speeds)  # NaN, inf, negative, beyond the Go2
-    if why:
-        raise ValueError(why)
+    RANGES.check("--speeds", speeds)  # NaN, inf, negative, beyond the Go2
     return speeds
 
 

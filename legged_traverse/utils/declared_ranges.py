@@ -190,5 +190,5 @@ def check_options(args: Any) -> None:
     """Hold every numeric command-line option with a declared range (``--speed``, ...) to it (ValueError: one line)."""
     for name, value in vars(args).items():
         numeric = is_number(value) or (isinstance(value, (list, tuple)) and any(is_number(v) for v in value))
-        if numeric and (why := RANGES.problem(f"--{name}", value)):  # a text option (--speeds "0.2,0.5") is parsed
-            raise ValueError(why)  # and checked where it is read
+        if numeric:  # a text option (--speeds "0.2,0.5", benchmark's --num_envs) is parsed and checked where it is read
+            RANGES.check(f"--{name}", value)

@@ -104,6 +104,20 @@ class Range:
             return f"is outside its range: {self.text()}"
         return self.rule(value) if self.rule is not None else None
 
+    def error(self, key: str, value: Any) -> str | None:
+        """The one-line error for setting ``key = value`` outside this range (``None`` when inside).
+
+        Every range error is worded here: ``<key> = <value> <why>``, e.g. ``--steps = 0 is outside its range: whole
+        numbers in [1, inf)``.
+        """
+        why = self.problem(value)
+        return None if why is None else f"{key} = {show_value(value)} {why}"
+
+    def check(self, key: str, value: Any) -> None:
+        """Raise ``ValueError`` (:meth:`error`'s one line) when setting ``key = value`` is outside this range."""
+        if (why := self.error(key, value)) is not None:
+            raise ValueError(why)
+
 
 class RangeTable:
     """Key patterns to their :class:`Range` or to the reason they are exempt."""
@@ -132,8 +146,12 @@ class RangeTable:
         rng = self.find(key)
         if not isinstance(rng, Range) or value is None:
             return None
-        why = rng.problem(value)
-        return None if why is None else f"{key} = {show_value(value)} {why}"
+        return rng.error(key, value)
+
+    def check(self, key: str, value: Any) -> None:
+        """Raise ``ValueError`` (one line, :meth:`Range.error`) when ``key = value`` is outside its declared range."""
+        if (why := self.problem(key, value)) is not None:
+            raise ValueError(why)
 
 
 def show_value(value: Any) -> str:
@@ -167,9 +185,7 @@ def check_tree(tree: dict, prefix: str, table: RangeTable | None = None) -> None
     """Raise ``ValueError`` for the first numeric setting of ``tree`` (a config dict) outside its declared range."""
     table = table or RANGES
     for key, value in numeric_leaves(tree, prefix):
-        why = table.problem(key, value)
-        if why:
-            raise ValueError(why)
+        table.check(key, value)
 
 
 RANGES = RangeTable()
