@@ -248,7 +248,11 @@ ERROR_CASES = {  # id: (script, args, text the error line must contain)
         ["--num_envs", "2", "--set", "env.events.friction.range=[0.5]"],
         "env.events.friction.range = [0.5] is outside its range: [low, high]",
     ),
-    "max-iterations-0": ("train.py", ["--max_iterations", "0"], "--max_iterations must be at least 1"),
+    "max-iterations-0": (
+        "train.py",
+        ["--max_iterations", "0"],
+        "--max_iterations = 0 is outside its range: whole numbers in [1, inf)",
+    ),
     "save-interval-0": (
         "train.py",
         ["--set", "train.runner.save_interval=0"],

@@ -54,3 +54,65 @@ def test_bad_protocols_are_one_line_errors():
         evaluate_success(dataclasses.replace(EvalProtocol.for_policy(TEACHER), speed=9.0, device="cpu"))
     with pytest.raises(KeyError, match="unknown task"):
         evaluate_success(EvalProtocol(task="no_such_task", device="cpu"))
+
+
+SAME_ERRORS = [  # (EvalProtocol's fields, the evaluate CLI's flags): one bad setting each
+    ({"num_envs": 0}, ["--num_envs", "0"]),
+    ({"seed": -1}, ["--seed", "-1"]),
+    ({"speed": 9.0}, ["--speed", "9"]),
+    ({"episode_s": 0.0}, ["--episode_s", "0"]),
+    ({"checkpoint": -2}, ["--checkpoint", "-2"]),
+    ({"settings": ("train.runner.save_interval=0",)}, ["--set", "train.runner.save_interval=0"]),
+    ({"settings": ("env.nope.x=1",)}, ["--set", "env.nope.x=1"]),
+    ({"settings": ("nope=1",)}, ["--set", "nope=1"]),
+]
+
+
+@pytest.mark.parametrize(("fields", "argv"), SAME_ERRORS, ids=[" ".join(c[1]) for c in SAME_ERRORS])
+def test_the_protocol_and_the_cli_refuse_a_bad_setting_alike(fields, argv):
+    """``EvalProtocol.apply`` and the CLIs' ``apply_overrides`` are one function: the same error, word for word."""
+    from legged_traverse.utils.cli import apply_overrides
+
+    errors = []
+    for apply in (
+        lambda env_cfg, train_cfg: EvalProtocol(task="go2_traverse", **fields).apply(env_cfg, train_cfg),
+        lambda env_cfg, train_cfg: apply_overrides(env_cfg, train_cfg, evaluate.build_parser().parse_args(argv)),
+    ):
+        env_cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
+        with pytest.raises((ValueError, KeyError)) as e:
+            apply(env_cfg, train_cfg)
+        errors.append((type(e.value), str(e.value)))
+    assert errors[0] == errors[1], errors
+    assert "\n" not in errors[0][1]
+
+
+def test_the_protocol_and_the_cli_write_the_same_configs():
+    from legged_traverse.utils.cli import apply_overrides
+    from legged_traverse.utils.config import class_to_dict
+
+    argv = [
+        "--num_envs",
+        "3",
+        "--seed",
+        "5",
+        "--checkpoint",
+        "7",
+        "--load_run",
+        "r",
+        "--set",
+        "env.obstacles.num_levels=4",
+    ]
+    written = []
+    for apply in (
+        lambda env_cfg, train_cfg: EvalProtocol.from_args(evaluate.build_parser().parse_args(argv)).apply(
+            env_cfg, train_cfg
+        ),
+        lambda env_cfg, train_cfg: apply_overrides(env_cfg, train_cfg, evaluate.build_parser().parse_args(argv)),
+    ):
+        env_cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
+        apply(env_cfg, train_cfg)
+        written.append((class_to_dict(env_cfg), class_to_dict(train_cfg)))
+    assert written[0] == written[1]
+    env, train = written[0]
+    assert (env["env"]["num_envs"], env["obstacles"]["num_levels"], train["seed"]) == (3, 4, 5)
+    assert (train["runner"]["checkpoint"], train["runner"]["load_run"]) == (7, "r")

@@ -108,7 +108,7 @@ def test_a_robot_that_went_around_the_obstacle_does_not_pass():
         (["--episode_s", "-2"], "--episode_s = -2 is outside its range"),
         (["--episode_s", "inf"], "--episode_s = inf is outside its range"),  # was an OverflowError traceback
         (["--episode_s", "0.01"], "shorter than two policy steps"),
-        (["--num_envs", "0"], "--num_envs must be at least 1"),
+        (["--num_envs", "0"], "--num_envs = 0 is outside its range: whole numbers in [1, inf)"),
         (["--speed", "-0.5"], "--speed = -0.5 is outside its range: (0, 5] m/s"),
         (["--speed", "nan"], "--speed = nan is outside its range"),  # every env "fell by contact" before
         (["--speeds", "0.2"], "--speeds needs --speed_sweep"),

@@ -127,7 +127,10 @@ def test_the_cli_holds_options_and_the_train_config_to_their_ranges():
     args = base_parser("t").parse_args(["--set", "train.runner.save_interval=0"])
     with pytest.raises(ValueError, match=r"train\.runner\.save_interval = 0"):
         apply_overrides(env_cfg, train_cfg, args)
-    cases = ((["--max_iterations", "0"], "--max_iterations must be at least 1"), (["--seed", "-1"], "--seed = -1"))
+    cases = (
+        (["--max_iterations", "0"], r"--max_iterations = 0 is outside its range"),
+        (["--seed", "-1"], "--seed = -1"),
+    )
     for argv, text in cases:
         env_cfg, train_cfg = task_registry.make_cfgs("go2_flat")
         with pytest.raises(ValueError, match=text):

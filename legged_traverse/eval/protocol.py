@@ -15,8 +15,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from legged_traverse.eval.policies import PolicySpec, resolve_policy
-from legged_traverse.utils.declared_ranges import check_options, check_train_cfg
-from legged_traverse.utils.run_setup import apply_settings
+from legged_traverse.utils.run_setup import apply_run_options
 
 EVAL_SPEED = 0.8  # [m/s] the forward command of evaluate and Table II (heading 0, no sideways command)
 EVAL_EPISODE_S = 10.0  # [s] one episode per env (the paper's Table II: 10 s)
@@ -97,23 +96,10 @@ class EvalProtocol:
     def apply(self, env_cfg, train_cfg) -> None:
         """Write the envs, seed, run and settings into fresh config instances and hold them to their ranges.
 
+        The CLIs' way (:func:`~legged_traverse.utils.run_setup.apply_run_options`): the same values, the same errors.
+
         Raises:
-            ValueError: fewer than one env, a setting or value outside its declared range.
+            ValueError: a field or setting outside its declared range (fewer than one env, ...).
             KeyError: a setting of no such config key.
         """
-        if self.num_envs is not None:
-            if self.num_envs < 1:
-                raise ValueError(f"--num_envs must be at least 1, got {self.num_envs}")
-            env_cfg.env.num_envs = self.num_envs
-        r = train_cfg.runner
-        if self.seed is not None:
-            train_cfg.seed = self.seed
-        if self.experiment_name:
-            r.experiment_name = self.experiment_name
-        if self.load_run is not None:
-            r.load_run = self.load_run
-        if self.checkpoint is not None:
-            r.checkpoint = self.checkpoint
-        apply_settings(env_cfg, train_cfg, self.settings)
-        check_options(self)
-        check_train_cfg(train_cfg)
+        apply_run_options(env_cfg, train_cfg, self, self.settings)

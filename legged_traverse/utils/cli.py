@@ -9,9 +9,8 @@ import importlib.util
 import os
 import sys
 
-from legged_traverse.utils.declared_ranges import check_options, check_train_cfg
 from legged_traverse.utils.run_setup import (  # noqa: F401  (default_device, seed_everything: the scripts' names)
-    apply_settings,
+    apply_run_options,
     default_device,
     seed_everything,
 )
@@ -221,42 +220,11 @@ def policy_parser(description: str, task: str, num_envs: int) -> argparse.Argume
 def apply_overrides(env_cfg, train_cfg, args) -> None:
     """Apply the CLI's values to fresh config instances (never to the registered classes).
 
-    A flag the script's parser does not have (e.g. ``--max_iterations`` outside train.py) counts as not given. The
-    numeric options and the train config are then held to their declared ranges
-    (:mod:`legged_traverse.utils.declared_ranges`); the env config is, when the env binds it.
+    :func:`~legged_traverse.utils.run_setup.apply_run_options` with the parsed flags and ``--set``: a flag the
+    script's parser does not have (e.g. ``--max_iterations`` outside train.py) counts as not given; the numeric
+    options and the train config are held to their declared ranges, the env config when the env binds it.
     """
-
-    def given(name: str):
-        return getattr(args, name, None)
-
-    if given("num_envs") is not None:
-        if args.num_envs < 1:
-            raise ValueError(f"--num_envs must be at least 1, got {args.num_envs}")
-        env_cfg.env.num_envs = args.num_envs
-    r = train_cfg.runner
-    if given("seed") is not None:
-        train_cfg.seed = args.seed
-    if given("max_iterations") is not None:
-        if args.max_iterations < 1:  # 0 would save an untrained model under a trained model's name
-            raise ValueError(f"--max_iterations must be at least 1, got {args.max_iterations}")
-        r.max_iterations = args.max_iterations
-    if given("time_limit") is not None:
-        if args.time_limit <= 0:
-            raise ValueError(f"--time_limit must be positive seconds, got {args.time_limit}")
-        r.time_limit_s = args.time_limit
-    if given("experiment_name"):
-        r.experiment_name = args.experiment_name
-    if given("run_name"):
-        r.run_name = args.run_name
-    if given("resume"):
-        r.resume = True
-    if given("load_run") is not None:
-        r.load_run = args.load_run
-    if given("checkpoint") is not None:
-        r.checkpoint = args.checkpoint
-    apply_settings(env_cfg, train_cfg, given("set") or [])
-    check_options(args)
-    check_train_cfg(train_cfg)
+    apply_run_options(env_cfg, train_cfg, args, getattr(args, "set", None) or [])
 
 
 def one_line_errors(main):
