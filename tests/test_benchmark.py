@@ -28,6 +28,27 @@ def test_benchmark_rejects_a_bad_env_count_list():
         benchmark.main(["--num_envs", "4096,lots"])
 
 
+BAD_COUNTS = [
+    (["--steps", "0"], "--steps = 0 is outside its range: whole numbers in [1, inf)"),
+    (["--steps", "-3"], "--steps = -3 is outside its range: whole numbers in [1, inf)"),
+    (["--iterations", "0"], "--iterations = 0 is outside its range: whole numbers in [1, inf)"),
+    (["--iterations", "-1"], "--iterations = -1 is outside its range: whole numbers in [1, inf)"),
+    (["--num_envs", "0"], "--num_envs = 0 is outside its range: whole numbers in [1, inf)"),
+]
+
+
+@pytest.mark.parametrize("script", [benchmark, profile_step], ids=["benchmark", "profile_step"])
+@pytest.mark.parametrize(("argv", "line"), BAD_COUNTS, ids=[" ".join(c[0]) for c in BAD_COUNTS])
+def test_a_count_below_one_is_a_one_line_error(script, argv, line, capsys):
+    if script is benchmark and argv[0] == "--num_envs":
+        argv = ["--num_envs", "8,0"]  # benchmark's counts are a list: each is held to the range
+    with pytest.raises(SystemExit) as e:
+        script.main(["--device", "cpu", *argv])
+    assert e.value.code == 1
+    err = capsys.readouterr().err
+    assert err == f"error: {line}\n", err  # one line, before any env is built
+
+
 def test_profile_times_every_part_of_a_step_and_an_iteration(capsys):
     argv = ["--task", "go2_traverse", "--num_envs", "4", "--device", "cpu", "--steps", "3", "--iterations", "2"]
     profile_step.main(argv)

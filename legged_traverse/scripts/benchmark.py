@@ -36,6 +36,7 @@ from legged_traverse.utils.cli import (
     one_line_errors,
     seed_everything,
 )
+from legged_traverse.utils.declared_ranges import RANGES, check_options
 from legged_traverse.utils.provenance import card_name
 
 
@@ -182,6 +183,7 @@ def build_parser():
 def main(argv: list[str] | None = None) -> None:
     """Benchmark ``--task`` at each count of ``--num_envs``; prints one JSON line per count."""
     a = build_parser().parse_args(argv)
+    check_options(a)  # --steps, --iterations: whole numbers >= 1
     counts = _env_counts(a.num_envs)
     device = default_device(a.device)
     for n in counts:
@@ -189,12 +191,13 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def _env_counts(text: str) -> list[int]:
+    """``"4096,16384"`` -> [4096, 16384]; ValueError for a non-number or a count outside ``--num_envs``'s range."""
     try:
         counts = [int(part) for part in text.split(",")]
     except ValueError:
         raise ValueError(f"--num_envs takes counts separated by commas (e.g. 4096,16384), got {text!r}") from None
-    if any(n < 1 for n in counts):
-        raise ValueError(f"--num_envs must be at least 1, got {text}")
+    for n in counts:
+        RANGES.check("--num_envs", n)
     return counts
 
 

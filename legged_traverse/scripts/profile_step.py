@@ -37,6 +37,7 @@ from legged_traverse.utils.cli import (
     one_line_errors,
     seed_everything,
 )
+from legged_traverse.utils.declared_ranges import check_options
 from legged_traverse.utils.host_syncs import count_host_syncs
 from legged_traverse.utils.provenance import card_name
 
@@ -276,9 +277,7 @@ def build_parser():
 def main(argv: list[str] | None = None) -> None:
     """Parse ``argv`` (default: ``sys.argv``), profile, and print JSON or (``--format md``) markdown."""
     a = build_parser().parse_args(argv)
-    for flag in ("num_envs", "steps", "iterations"):
-        if getattr(a, flag) < 1:
-            raise ValueError(f"--{flag} must be at least 1, got {getattr(a, flag)}")
+    check_options(a)  # --num_envs, --steps, --iterations: whole numbers >= 1
     result = profile(a.task, a.num_envs, default_device(a.device), a.steps, a.iterations)
     print(json.dumps(result) if a.format == "json" else markdown(result))
 
