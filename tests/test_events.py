@@ -56,10 +56,18 @@ def test_an_event_set_to_none_is_off():
     [
         ({"wind": {}}, KeyError, r"events: unknown event term\(s\) \['wind'\]"),
         ({"push": {"max_vel_xy": 1.0}}, KeyError, r"events\.push: missing setting 'interval_s'"),
-        ({"push": {"interval_s": 0.0, "max_vel_xy": 1.0}}, ValueError, r"events\.push\.interval_s must be positive"),
+        (
+            {"push": {"interval_s": 0.0, "max_vel_xy": 1.0}},
+            ValueError,
+            r"events\.push\.interval_s = 0 is outside its range: \(0, inf\) s",
+        ),
         ({"push": {"interval_s": 1.0}}, KeyError, r"events\.push: missing parameter\(s\) \['max_vel_xy'\]"),
-        ({"friction": {"range": [1.0, 0.5]}}, ValueError, r"events\.friction\.range = \[1\.0, 0\.5\] is reversed"),
-        ({"friction": {"range": [-0.1, 0.5]}}, ValueError, r"events\.friction\.range .* goes below 0\.0"),
+        ({"friction": {"range": [1.0, 0.5]}}, ValueError, r"events\.friction\.range = \[1, 0\.5\] is reversed"),
+        (
+            {"friction": {"range": [-0.1, 0.5]}},
+            ValueError,
+            r"events\.friction\.range = \[-0\.1, 0\.5\] is outside its range: .*each in \[0, inf\)",
+        ),
         ({"motor_strength": {"range": [0.9, 1.1], "k": 1}}, KeyError, r"unknown parameter\(s\) \['k'\]"),
     ],
 )

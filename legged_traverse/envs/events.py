@@ -27,8 +27,10 @@ import torch
 from legged_traverse.envs.commands import uniform
 from legged_traverse.envs.terms import TermRegistry
 from legged_traverse.utils.host_syncs import put_rows
+from legged_traverse.utils.ranges import Range
 
 MODES = ("reset", "interval")
+INTERVAL_S = Range(low=0, low_open=True, unit="s")  # an interval event's seconds between firings
 
 
 @dataclass(frozen=True)
@@ -94,8 +96,7 @@ def resolve_event_terms(spec: dict[str, dict | None], policy_dt: float) -> list[
             if "interval_s" not in b.settings:
                 raise KeyError(f"{where}: missing setting 'interval_s' (seconds between firings)")
             interval_s = float(b.settings["interval_s"])
-            if not interval_s > 0.0:
-                raise ValueError(f"{where}.interval_s must be positive, got {interval_s}")
+            INTERVAL_S.check(f"{where}.interval_s", interval_s)
             interval = max(1, int(round(interval_s / policy_dt)))
         if b.term.check is not None:
             b.term.check(b.params, where)
@@ -109,16 +110,15 @@ def nominal_draws(n: int, num_actions: int, device) -> dict[str, torch.Tensor]:
 
 
 def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
-    """A check that ``params["range"]`` is ``[low, high]`` with low <= high (and low >= ``low_bound``)."""
+    """A check that ``params["range"]`` is ``[low, high]`` with low <= high (and low >= ``low_bound``).
+
+    The range is a :class:`~legged_traverse.utils.ranges.Range`, so its error is the one-line wording of every range.
+    """
+    rng = Range(low=low_bound, length=2, ordered=True)
 
     def check(params: dict, where: str) -> None:
-        if "range" not in params:
-            return  # bind_params names the missing parameter
-        lo, hi = (float(v) for v in params["range"])
-        if lo > hi:
-            raise ValueError(f"{where}.range = [{lo}, {hi}] is reversed (low > high)")
-        if low_bound is not None and lo < low_bound:
-            raise ValueError(f"{where}.range = [{lo}, {hi}] goes below {low_bound}")
+        if "range" in params:  # else bind_params names the missing parameter
+            rng.check(f"{where}.range", params["range"])
 
     return check
 
