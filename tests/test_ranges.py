@@ -20,7 +20,7 @@ from legged_traverse.terrain.obstacles import OBSTACLE_TYPES
 from legged_traverse.utils.cli import apply_overrides, base_parser
 from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg, check_options, check_train_cfg
-from legged_traverse.utils.ranges import RANGES, Range, numeric_leaves
+from legged_traverse.utils.ranges import RANGES, Range, numeric_leaves, show_value
 
 GO2_BASE_MASS = 6.921  # [kg] the base body's mass in resources/robots/go2/go2.xml
 
@@ -160,8 +160,12 @@ def test_an_obstacle_value_must_lie_within_a_factor_of_its_ranges(name):
     for v in (*cls.train_range, *cls.test_range, lo, hi):
         cls.check_value(v, "--value")
     for v in (hi * 1.01 + 0.01, math.nan, 5.0 if hi < 5.0 else -1.0):
-        with pytest.raises(ValueError, match=rf"--value = {v} is outside the range of obstacle '{name}'"):
+        with pytest.raises(ValueError) as e:
             cls.check_value(v, "--value")
+        assert str(e.value) == cls.value_range().error("--value", v), str(e.value)
+        assert str(e.value).startswith(
+            f"--value = {show_value(v)} is outside its range: [{lo:g}, {hi:g}] (obstacle '{name}'"
+        )
 
 
 def test_an_obstacle_override_outside_the_factor_is_refused():
@@ -170,7 +174,7 @@ def test_an_obstacle_override_outside_the_factor_is_refused():
     env_cfg, _ = task_registry.make_cfgs("go2_traverse")
     env_cfg.obstacles.overrides = {"crack": {"train_range": [5.0, 5.0]}}
     key = r"env\.obstacles\.overrides\.crack\.train_range"
-    with pytest.raises(ValueError, match=rf"{key} = 5.0 is outside the range of obstacle 'crack': \[0.14, 0.76\]"):
+    with pytest.raises(ValueError, match=rf"{key} = 5 is outside its range: \[0.14, 0.76\] \(obstacle 'crack'"):
         make_obstacles(env_cfg.obstacles)
 
 
@@ -185,3 +189,19 @@ def test_a_user_setting_can_declare_its_range():
         check_tree({"my_group": {"a": -1.0}}, "env", table)
     with pytest.raises(ValueError, match="needs a reason"):
         table.exempt("env.x", "")
+
+
+def test_every_range_error_is_worded_in_one_place():
+    """``Range.error`` words the line; the table, ``Range.check`` and an obstacle's value check all give it."""
+    rng = Range(low=1, integer=True)
+    assert rng.error("--steps", 3) is None
+    assert rng.error("--steps", 0) == "--steps = 0 is outside its range: whole numbers in [1, inf)"
+    with pytest.raises(ValueError) as direct:
+        rng.check("--steps", 0)
+    with pytest.raises(ValueError) as table:
+        RANGES.check("--steps", 0)
+    assert str(direct.value) == str(table.value) == rng.error("--steps", 0)
+    RANGES.check("--no_such_option", -5)  # nothing declared: nothing checked
+    crack = OBSTACLE_TYPES["crack"]
+    assert isinstance(crack.value_range(), Range)
+    assert (crack.value_range().low, crack.value_range().high) == crack.value_bounds()

@@ -59,8 +59,8 @@ def test_bad_input_is_one_line(capsys):
     assert "unknown obstacle type" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         trace_obstacle.main(["--obstacle", "highland", "--value", "-0.1", "--device", "cpu", "--load_run", "x"])
-    assert "--value = -0.1 is outside the range of obstacle 'highland': [0.025, 1.1]" in capsys.readouterr().err
+    assert "--value = -0.1 is outside its range: [0.025, 1.1] (obstacle 'highland'" in capsys.readouterr().err
     with pytest.raises(SystemExit):  # a 5 m crack: far outside its 0.28-0.38 m, run without a word before
         trace_obstacle.main(["--obstacle", "crack", "--value", "5", "--device", "cpu", "--load_run", "x"])
     err = capsys.readouterr().err
-    assert err.startswith("error: --value = 5.0 is outside the range of obstacle 'crack': [0.14, 0.76]"), err
+    assert err.startswith("error: --value = 5 is outside its range: [0.14, 0.76] (obstacle 'crack'"), err

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import torch
 
+from legged_traverse.utils.ranges import Range
+
 OBSTACLE_TYPES: dict[str, type["Obstacle"]] = {}
 # How far a difficulty value may go beyond the span of its type's declared train/test ranges (an override, a traced
 # value): a factor, so a 5 m crack (ranges 0.28-0.38 m) is refused as a typo while a harder or easier study fits.
@@ -69,14 +71,16 @@ class Obstacle:
         return min(values) / RANGE_FACTOR, max(values) * RANGE_FACTOR
 
     @classmethod
-    def check_value(cls, value: float, key: str) -> None:
-        """Raise ValueError (one line naming ``key``) for a difficulty value outside :meth:`value_bounds`."""
+    def value_range(cls) -> Range:
+        """The :class:`~legged_traverse.utils.ranges.Range` of a difficulty value: :meth:`value_bounds`."""
         lo, hi = cls.value_bounds()
-        if not lo <= float(value) <= hi:  # NaN too
-            raise ValueError(
-                f"{key} = {value} is outside the range of obstacle {cls.name!r}: [{lo:g}, {hi:g}] ({cls.measures}; "
-                f"{RANGE_FACTOR:g}x around its train/test ranges)"
-            )
+        around = f"{RANGE_FACTOR:g}x around its train/test ranges"
+        return Range(low=lo, high=hi, meaning=f"obstacle {cls.name!r}: {cls.measures}; {around}")
+
+    @classmethod
+    def check_value(cls, value: float, key: str) -> None:
+        """Raise ValueError (one line naming ``key``) for a difficulty value outside :meth:`value_range`."""
+        cls.value_range().check(key, value)
 
     def validate(self) -> None:
         """Raise ValueError for impossible settings (called at start-up)."""
