@@ -13,8 +13,8 @@ import torch
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.registry import task_registry
 from legged_traverse.tasks.traverse.collision import ThinObstacleWarning, grid_offsets, occupancy, thin_obstacle_lines
-from legged_traverse.terrain.course import make_obstacles
-from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle, level_values
+from legged_traverse.terrain.course import ObstacleCourse
+from legged_traverse.terrain.obstacles import OBSTACLE_TYPES, Obstacle
 from legged_traverse.terrain.obstacles.base import stack_boxes, vec3
 from legged_traverse.utils.math import yaw_from_quat
 
@@ -168,10 +168,23 @@ class Hurdle(Obstacle):
 
 def test_built_in_obstacles_are_thick_enough_for_the_grid():
     cfg, _ = task_registry.make_cfgs("go2_traverse")
-    obstacles, _ = make_obstacles(cfg.obstacles)
+    cfg.obstacles.num_levels = 10
     for use_test in (False, True):
-        values = torch.stack([level_values(o.test_range if use_test else o.train_range, 10) for o in obstacles])
-        assert thin_obstacle_lines(obstacles, values, 1.2, float(cfg.collision_domain.resolution)) == []
+        cfg.obstacles.use_test_ranges = use_test
+        course = ObstacleCourse(cfg.obstacles, 2, "cpu")
+        assert thin_obstacle_lines(course, float(cfg.collision_domain.resolution)) == []
+
+
+def test_the_thin_box_check_reads_the_course_table():
+    cfg, _ = task_registry.make_cfgs("go2_traverse")
+    course = ObstacleCourse(cfg.obstacles, 2, "cpu")
+    side = torch.tensor([-1.0, 1.0]).repeat(course.num_levels)  # the table's rows: level-major, side-minor
+    for k, obstacle in enumerate(course.obstacles):
+        values, centers, halves = course.type_boxes(k)
+        torch.testing.assert_close(values, course.values[k].repeat_interleave(2))
+        c, h = obstacle.boxes(values, side, float(cfg.obstacles.start_x))
+        torch.testing.assert_close((centers, halves), (c, h))
+    assert len(thin_obstacle_lines(course, 1.0)) == len(course.obstacles)  # every box is thinner than 1 m somewhere
 
 
 def test_an_obstacle_thinner_than_the_grid_warns_at_start_up(user):

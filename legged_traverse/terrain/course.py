@@ -112,6 +112,17 @@ class ObstacleCourse:
             centers[k, :, : obstacle.num_boxes], halves[k, :, : obstacle.num_boxes] = c, h
         return centers.flatten(0, 1), halves.flatten(0, 1)
 
+    def type_boxes(self, k: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Type ``k``'s rows of the course's box table (:meth:`_box_table`), its own box slots only.
+
+        Returns:
+            ``(values, centers, halves)``: each row's difficulty value, shape (levels * 2,), and its boxes, each of
+            shape (levels * 2, num_boxes, 3); row ``level * 2 + (side > 0)``.
+        """
+        rows = slice(2 * self.num_levels * k, 2 * self.num_levels * (k + 1))
+        n = self.obstacles[k].num_boxes
+        return self.values[k].repeat_interleave(2), self._box_centers[rows, :n], self._box_halves[rows, :n]
+
     def difficulty(self, env_ids: torch.Tensor | None = None) -> torch.Tensor:
         """Difficulty value of each env's obstacle (type-specific units). Shape: (n,)."""
         t, lv = (self.type_idx, self.level) if env_ids is None else (self.type_idx[env_ids], self.level[env_ids])

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
+
+if TYPE_CHECKING:
+    from legged_traverse.terrain.course import ObstacleCourse
 
 
 def grid_offsets(size: tuple[float, float, float], resolution: float, device=None) -> torch.Tensor:
@@ -69,27 +74,25 @@ class ThinObstacleWarning(UserWarning):
     """An obstacle box thinner than the collision-domain grid spacing: h_t can miss it."""
 
 
-def thin_obstacle_lines(obstacles, values: torch.Tensor, start_x: float, resolution: float) -> list[str]:
-    """One line per obstacle type that has a box thinner than the grid spacing at one of its levels.
+def thin_obstacle_lines(course: ObstacleCourse, resolution: float) -> list[str]:
+    """One line per obstacle type of ``course`` that has a box thinner than the grid spacing at one of its levels.
 
     A box at least ``resolution`` thick along every axis always holds a grid point once it is inside the domain; a
     thinner one can fall between two rows of points, so the collision domain h_t shows none of it at some robot
     positions (a 4 cm hurdle bar on a 5 cm grid). Each line names the type, its thinnest box and axis, the thickness,
-    the difficulty value it has there and the spacing.
+    the difficulty value it has there (the first level, either side, where it is that thin) and the spacing. The
+    boxes are the course's own table (``ObstacleCourse.type_boxes``): every level of the ranges in use, both sides.
 
     Args:
-        obstacles: The course's obstacle instances (``ObstacleCourse.obstacles``).
-        values: Their difficulty value per level, the ranges in use. Shape: (types, levels).
-        start_x: x of the obstacles' front edge [m].
+        course: The obstacle course, built.
         resolution: The collision domain's grid spacing [m].
 
     Returns:
         The lines, empty when every box is at least ``resolution`` thick.
     """
     lines = []
-    for obstacle, value in zip(obstacles, values, strict=True):
-        side = torch.tensor([-1.0, 1.0], device=value.device).repeat_interleave(value.shape[0])
-        _, halves = obstacle.boxes(value.repeat(2), side, start_x)  # (2 * levels, boxes, 3): both sides
+    for k, obstacle in enumerate(course.obstacles):
+        value, _, halves = course.type_boxes(k)  # (levels * 2,), (levels * 2, boxes, 3): both sides
         thickness = 2.0 * halves
         flat = int(thickness.argmin())
         row, box, axis = flat // thickness[0].numel(), flat // 3 % thickness.shape[1], flat % 3
@@ -97,7 +100,7 @@ def thin_obstacle_lines(obstacles, values: torch.Tensor, start_x: float, resolut
         if thinnest < resolution - 1e-6:
             lines.append(
                 f"obstacle {obstacle.name!r}: box {box} is {thinnest:.3g} m thick along {'xyz'[axis]} (at difficulty "
-                f"{float(value.repeat(2)[row]):.3g}), thinner than the collision-domain grid spacing "
+                f"{float(value[row]):.3g}), thinner than the collision-domain grid spacing "
                 f"collision_domain.resolution = {resolution:g} m: the collision domain h_t can miss it (no grid point "
                 f"inside) at some robot positions; make the box at least {resolution:g} m thick or the grid finer"
             )

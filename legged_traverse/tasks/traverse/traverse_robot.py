@@ -83,8 +83,7 @@ class LeggedTraverse(LeggedRobot):
         self.penetrable_walls = PenetrableWalls(self.cfg.obstacles, self.course.type_idx, self.course.names, links)
         cd = self.cfg.collision_domain
         self.domain_offsets = collision.grid_offsets(tuple(cd.size), float(cd.resolution), dev)
-        start_x, resolution = float(self.cfg.obstacles.start_x), float(cd.resolution)
-        for line in collision.thin_obstacle_lines(self.course.obstacles, self.course.values, start_x, resolution):
+        for line in collision.thin_obstacle_lines(self.course, float(cd.resolution)):
             warnings.warn(line, collision.ThinObstacleWarning, stacklevel=2)  # Python shows each line once
         self.is_foot = torch.zeros(len(self.link_names), dtype=torch.bool, device=dev)
         self.is_foot[self.feet_idx] = True
