@@ -100,7 +100,7 @@ def test_policies_resolve_by_shipped_name_and_history_length_is_read():
     "cli, argv, text",
     [
         (table2_cli, ["--policies", "no_such_policy"], "no such run folder"),
-        (tsne_cli, ["--max_points", "2"], "--max_points must be at least 5"),
+        (tsne_cli, ["--max_points", "2"], "--max_points = 2 is outside its range: whole numbers in [5, inf)"),
     ],
 )
 def test_bad_input_is_one_line(cli, argv, text, capsys):

@@ -145,6 +145,7 @@ def test_the_cli_holds_options_and_the_train_config_to_their_ranges():
         ("speeds", [math.nan, 0.5], "--speeds = [nan, 0.5] is outside its range"),
         ("every_s", 0.0, "--every_s = 0"),
         ("seconds", -1.0, "--seconds = -1"),
+        ("max_points", 4, "--max_points = 4 is outside its range: whole numbers in [5, inf) (t-SNE needs 5 states)"),
     ],
 )
 def test_option_outside_its_range_is_one_line(option, value, text):

@@ -14,6 +14,7 @@ from legged_traverse.eval import tsne
 from legged_traverse.eval.analysis_args import analysis_parser, analysis_protocol, outputs, protocol_lines
 from legged_traverse.eval.policies import resolve_policy
 from legged_traverse.utils.cli import one_line_errors
+from legged_traverse.utils.declared_ranges import check_options
 
 
 def build_parser():
@@ -36,8 +37,7 @@ def main(argv: list[str] | None = None) -> str:
     """
     args = build_parser().parse_args(argv)
     protocol = analysis_protocol(args)
-    if args.max_points < 5:
-        raise ValueError(f"--max_points must be at least 5, got {args.max_points}")
+    check_options(args)  # --max_points: 5 or more
     spec = resolve_policy(args.policy)
     collected, obstacle_names = tsne.student_latents(protocol, spec, near_only=not args.all_states)
     latents = tsne.subsample(collected, args.max_points, args.seed)

@@ -154,7 +154,7 @@ R("--every_s", Range(low=0, low_open=True, high=3600, unit="s"))
 R("--seconds", Range(low=0, low_open=True, high=3600, unit="s"))
 R("--steps", WHOLE_1)
 R("--iterations", WHOLE_1)
-R("--max_points", WHOLE_1)
+R("--max_points", Range(low=5, integer=True, meaning="t-SNE needs 5 states"))
 
 
 def check_env_cfg(cfg: Any) -> None:
