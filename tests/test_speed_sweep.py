@@ -13,6 +13,7 @@ from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.speed import FAR_AHEAD_X, speed_sweep, sweep_cfgs
 from legged_traverse.registry import task_registry
 from legged_traverse.scripts import evaluate
+from legged_traverse.utils.math import quat_from_angle_axis
 
 REPO = Path(__file__).resolve().parents[1]
 TEACHER = REPO / "resources" / "policies" / "go2_traverse_teacher"
@@ -51,6 +52,31 @@ def test_each_command_is_held_and_measured_on_its_own():
     assert out["max_abs_error"] == max(abs(r["error"]) for r in rows)
 
 
+def test_the_sweep_reads_a_lean_and_a_heading_error_where_nothing_is_in_the_way():
+    speeds = [0.5, 0.5]  # two commands alike: env 0 (and 2) upright and on heading, env 1 (and 3) leaning and turned
+    env, steps = sweep_env(speeds, num_envs=4, episode_s=2.0, settle_s=1.0)
+    lean, turn = 8.0, 20.0  # [deg]
+    q_x = quat_from_angle_axis(torch.tensor(torch.pi * lean / 180), torch.tensor([1.0, 0.0, 0.0]))
+    q_z = quat_from_angle_axis(torch.tensor(torch.pi * turn / 180), torch.tensor([0.0, 0.0, 1.0]))
+    w1, v1, w2, v2 = q_z[0], q_z[1:], q_x[0], q_x[1:]  # q_z * q_x: turned, then leaning about the body's x
+    leaning_turned = torch.cat([(w1 * w2 - v1 @ v2).reshape(1), w1 * v2 + w2 * v1 + torch.linalg.cross(v1, v2)])
+    upright = torch.tensor([1.0, 0.0, 0.0, 0.0])
+
+    def carried(obs):
+        """Legs at rest; each base carried at its command, held upright (envs 0, 2) or leaning and turned (1, 3)."""
+        env.sim.qpos[:, 0] += env.commands[:, 0] * env.policy_dt
+        env.sim.qpos[:, 3:7] = torch.stack([upright, leaning_turned, upright, leaning_turned])
+        env.sim.qvel[:, 3:6] = 0.0
+        return torch.zeros(env.num_envs, env.num_actions)
+
+    out = speed_sweep(env, carried, steps, speeds, settle_steps=round(1.0 / env.policy_dt))
+    upright_row, leaning_row = out["sweep"]
+    assert abs(upright_row["roll_deg"]) < 0.5 and upright_row["heading_error_deg"] < 0.5, out
+    assert abs(leaning_row["roll_deg"] - lean) < 1.0 and abs(leaning_row["heading_error_deg"] - turn) < 1.0, out
+    assert out["max_abs_roll_deg"] == abs(leaning_row["roll_deg"])
+    assert out["max_heading_error_deg"] == leaning_row["heading_error_deg"]
+
+
 def test_the_shipped_teacher_stands_when_told_to_and_walks_when_told_to(capsys):
     # 0 and 1 m/s: at 0.2 m/s this teacher stands in some draws and runs at ~1.5 m/s in others (speed_sweep.jsonl)
     argv = ["--speed_sweep", "--speeds", "0.0,1.0", "--num_envs", "4", "--episode_s", "3", "--settle_s", "1"]
@@ -61,7 +87,16 @@ def test_the_shipped_teacher_stands_when_told_to_and_walks_when_told_to(capsys):
     assert out["checkpoint"].endswith("model_6176.pt") and out["num_envs"] == 4 and out["episode_s"] == 3.0
     slow, fast = out["sweep"]
     assert (slow["commanded"], fast["commanded"]) == (0.0, 1.0)
-    assert set(slow) == {"commanded", "achieved", "achieved_std", "error", "fall_rate", "envs"}
+    assert set(slow) == {
+        "commanded",
+        "achieved",
+        "achieved_std",
+        "error",
+        "roll_deg",
+        "heading_error_deg",
+        "fall_rate",
+        "envs",
+    }
     assert fast["fall_rate"] == slow["fall_rate"] == 0.0
     assert abs(slow["achieved"]) < 0.1 and fast["achieved"] > 0.5, out["sweep"]
     assert out["max_abs_error"] == max(abs(slow["error"]), abs(fast["error"]))

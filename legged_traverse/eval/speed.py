@@ -4,7 +4,9 @@ All commands run in one env batch: env ``i`` is held at ``speeds[i % len(speeds)
 (heading 0, no sideways or turning command). The obstacle is put far out of reach, the lane rule is off (there is
 nothing to go around, and a sideways drift is no fall), and as in every evaluation there is no noise, no push and
 no curriculum. The achieved speed of an env is its base's world-frame x displacement over the time after the settle
-time; it is averaged over the envs of a command that did not fall.
+time; it is averaged over the envs of a command that did not fall. Over the same time the sweep also reads how the
+robot walks where nothing is in its way: its mean base roll (a policy that leans all the time, e.g. to be ready for a
+crack it cannot see, shows it here) and its mean heading error (the command is heading 0).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.utils.declared_ranges import RANGES
+from legged_traverse.utils.math import roll_from_gravity, wrap_to_pi, yaw_from_quat
 
 DEFAULT_SPEEDS = (0.2, 0.4, 0.6, 0.8, 1.0)  # [m/s]
 FAR_AHEAD_X = 100.0  # [m] the obstacle's front edge: far beyond any episode's reach
@@ -97,32 +100,60 @@ def speed_sweep(env, policy, steps: int, speeds: list[float], settle_steps: int)
 
     Returns:
         ``sweep``: per command ``commanded``, ``achieved`` (mean over the envs that did not fall; None if all fell),
-        ``achieved_std``, ``error`` (achieved − commanded), ``fall_rate`` and ``envs``; ``max_abs_error`` over the
-        commands (None if every env fell).
+        ``achieved_std``, ``error`` (achieved − commanded), ``roll_deg`` (mean base roll [deg] over the measured
+        time, positive for the left side up), ``heading_error_deg`` (mean |heading| [deg], the command being 0),
+        ``fall_rate`` and ``envs``; over the commands ``max_abs_error``, ``max_abs_roll_deg`` and
+        ``max_heading_error_deg`` (None if every env fell).
     """
     if not 0 <= settle_steps < steps:
         raise ValueError(f"settle_steps must be in [0, {steps}), got {settle_steps}")
     index = hold_commands(env, speeds)
     episodes = FirstEpisodes(env)
     x_settled = env.base_pos[:, 0].clone()
+    roll_sum = torch.zeros(env.num_envs, device=env.device)
+    heading_error_sum = torch.zeros(env.num_envs, device=env.device)
     for t, _, dones, extras in policy_steps(env, policy, steps):
         episodes.update(dones, extras)
         if t + 1 == settle_steps:
             x_settled = env.base_pos[:, 0].clone()
-    speed = (env.base_pos[:, 0] - x_settled) / ((steps - settle_steps) * env.policy_dt)
-    rows = [_row(v, speed[(index == k) & ~episodes.fell], episodes.fell[index == k]) for k, v in enumerate(speeds)]
-    errors = [abs(r["error"]) for r in rows if r["error"] is not None]
-    return {"sweep": rows, "max_abs_error": round(max(errors), 4) if errors else None}
+        if t + 1 > settle_steps:
+            roll_sum += roll_from_gravity(env.projected_gravity)
+            heading_error_sum += wrap_to_pi(yaw_from_quat(env.base_quat)).abs()
+    measured = steps - settle_steps
+    speed = (env.base_pos[:, 0] - x_settled) / (measured * env.policy_dt)
+    posture = {"roll": torch.rad2deg(roll_sum / measured), "heading_error": torch.rad2deg(heading_error_sum / measured)}
+    rows = []
+    for k, v in enumerate(speeds):
+        walked = (index == k) & ~episodes.fell
+        rows.append(_row(v, speed[walked], {n: x[walked] for n, x in posture.items()}, episodes.fell[index == k]))
+    return {
+        "sweep": rows,
+        "max_abs_error": _largest(rows, "error"),
+        "max_abs_roll_deg": _largest(rows, "roll_deg"),
+        "max_heading_error_deg": _largest(rows, "heading_error_deg"),
+    }
 
 
-def _row(commanded: float, achieved: torch.Tensor, fell: torch.Tensor) -> dict:
-    """One command's line: ``achieved`` holds the speeds of its envs that did not fall, ``fell`` one flag per env."""
-    mean = float(achieved.mean()) if len(achieved) else None
+def _row(commanded: float, achieved: torch.Tensor, posture: dict, fell: torch.Tensor) -> dict:
+    """One command's line, from the values of its envs that did not fall and one fall flag per env.
+
+    ``achieved`` holds their speeds [m/s], ``posture`` their ``roll`` and ``heading_error`` [deg].
+    """
+    walked = len(achieved) > 0
+    mean = float(achieved.mean()) if walked else None
     return {
         "commanded": commanded,
-        "achieved": round(mean, 4) if mean is not None else None,
-        "achieved_std": round(float(achieved.std(correction=0)), 4) if len(achieved) else None,
-        "error": round(mean - commanded, 4) if mean is not None else None,
+        "achieved": round(mean, 4) if walked else None,
+        "achieved_std": round(float(achieved.std(correction=0)), 4) if walked else None,
+        "error": round(mean - commanded, 4) if walked else None,
+        "roll_deg": round(float(posture["roll"].mean()), 2) if walked else None,
+        "heading_error_deg": round(float(posture["heading_error"].mean()), 2) if walked else None,
         "fall_rate": round(float(fell.float().mean()), 4),
         "envs": len(fell),
     }
+
+
+def _largest(rows: list[dict], field: str) -> float | None:
+    """The largest |``field``| over the rows that have it (None if none has: every env fell)."""
+    values = [abs(r[field]) for r in rows if r[field] is not None]
+    return round(max(values), 4) if values else None
