@@ -9,8 +9,10 @@ inherited event off). An event is registered once under a name with its mode (``
   are not all pushed in the same step.
 
 An event is ``fn(s, envs, **params)``: ``envs`` is a boolean mask over all envs, and every random draw is made for all
-envs and kept for the masked ones, so no count reaches the host. Events run in the order they were registered, not in
-the config's order, so a config that lists them differently draws the same random stream.
+envs and kept for the masked ones, so no count reaches the host. The reset events then write every world's model
+field from its draw (one kernel each, no select): the worlds not reset get again the value they hold. Events run in
+the order they were registered, not in the config's order, so a config that lists them differently draws the same
+random stream.
 
 An event that draws a quantity the policy's critic observes keeps it in ``env.dr[<event name>]`` (e.g.
 ``env.dr["friction"]``), which holds the ``nominal`` value the event registered while the event is off; the
@@ -128,21 +130,21 @@ def range_check(low_bound: float | None = None) -> Callable[[dict, str], None]:
 def friction(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale every geom's sliding friction by one draw per env from ``range`` (x nominal)."""
     put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr["friction"])
-    put_rows(envs, s.nominal_friction * s.dr["friction"].unsqueeze(1), s.sim.model_view("geom_friction")[:, :, 0])
+    torch.mul(s.nominal_friction, s.dr["friction"].unsqueeze(1), out=s.sim.model_view("geom_friction")[:, :, 0])
 
 
 @event(mode="reset", check=range_check(), nominal=lambda n, a, dev: torch.zeros(n, device=dev))
 def added_mass(s, envs: torch.Tensor, range: list[float]) -> None:
     """Add one draw per env from ``range`` [kg] to the base's mass."""
     put_rows(envs, uniform(*range, s.num_envs, device=s.device), s.dr["added_mass"])
-    put_rows(envs, s.nominal_base_mass + s.dr["added_mass"], s.sim.model_view("body_mass")[:, s.base_body])
+    torch.add(s.dr["added_mass"], s.nominal_base_mass, out=s.sim.model_view("body_mass")[:, s.base_body])
 
 
 @event(mode="reset", check=range_check(), nominal=lambda n, a, dev: torch.zeros(n, 3, device=dev))
 def com_displacement(s, envs: torch.Tensor, range: list[float]) -> None:
     """Move the base's centre of mass by a draw per env and axis from ``range`` [m]."""
     put_rows(envs, uniform(*range, s.num_envs, 3, device=s.device), s.dr["com_displacement"])
-    put_rows(envs, s.nominal_base_ipos + s.dr["com_displacement"], s.sim.model_view("body_ipos")[:, s.base_body])
+    torch.add(s.nominal_base_ipos, s.dr["com_displacement"], out=s.sim.model_view("body_ipos")[:, s.base_body])
 
 
 @event(mode="reset", check=range_check(0.0), nominal=lambda n, a, dev: torch.ones(n, a, device=dev))
@@ -150,8 +152,8 @@ def motor_strength(s, envs: torch.Tensor, range: list[float]) -> None:
     """Scale each motor's PD gains (the whole PD torque, kp and kd) by a draw per env and motor from ``range``."""
     put_rows(envs, uniform(*range, s.num_envs, s.num_actions, device=s.device), s.dr["motor_strength"])
     strength = s.dr["motor_strength"]
-    put_rows(envs, s.joint_kp * strength, s.sim.model_view("actuator_gainprm")[:, :, 0])
-    put_rows(envs, strength.unsqueeze(2) * s.pd_bias, s.sim.model_view("actuator_biasprm")[:, :, 1:3])
+    torch.mul(s.joint_kp, strength, out=s.sim.model_view("actuator_gainprm")[:, :, 0])
+    torch.mul(strength.unsqueeze(2), s.pd_bias, out=s.sim.model_view("actuator_biasprm")[:, :, 1:3])
 
 
 # ------------------------------------------------------------------------------------------- interval events

@@ -31,7 +31,7 @@ from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg
 from legged_traverse.utils.host_syncs import env_mask, put_rows
 from legged_traverse.utils.math import rotation_rows
-from legged_traverse.utils.views import vector_rows
+from legged_traverse.utils.views import scale_columns_, vector_rows
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
 DR_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm")
@@ -282,7 +282,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         # R(q)'s rows and gravity in the base frame in one product; the free joint's world-frame velocity is v @ R, and
         # R's first column is the heading: yaw = atan2(R10, R00)
         rows = rotation_rows(self.base_quat, self._rotation_map)
-        self.base_lin_vel = (qvel[:, None, 0:3] @ rows[:, :3]).squeeze(1)
+        self.base_lin_vel = torch.bmm(qvel[:, None, 0:3], rows[:, :3]).squeeze(1)  # bmm: matmul adds a reshape op
         self.projected_gravity = rows[:, 3]
         self.base_yaw = torch.atan2(rows[:, 1, 0], rows[:, 0, 0])
         self.base_ang_vel = qvel[:, 3:6]  # free joint: angular velocity is already in the body frame
@@ -448,7 +448,7 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         """Start pose, velocity, controls and sensor/solver state of the worlds in ``mask`` (drawn for all)."""
         draw, a, col = self._fresh_draws(), self.num_actions, mask.unsqueeze(1)
         qpos = self._qpos_start.repeat(self.num_envs, 1)  # the start pose: root at init_state, joints at their default
-        qpos[:, self._dof_q] *= draw[:, 4 : 4 + a]  # x U(init_state.dof_pos_reset_scale)
+        scale_columns_(qpos, self._dof_q, draw[:, 4 : 4 + a])  # x U(init_state.dof_pos_reset_scale)
         put_rows(mask, qpos, self.sim.qpos)
         self.sim.qvel.masked_fill_(col, 0.0)
         put_rows(mask, draw[:, 4 + a : 10 + a], self.sim.qvel[:, 0:6])  # U(-base_vel_reset, base_vel_reset)

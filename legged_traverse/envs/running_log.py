@@ -30,25 +30,27 @@ class RunningLog:
     def __init__(self, device) -> None:
         self.device = device
         self._layout: list[tuple[list[list[str]], slice, slice]] | None = None
-        self._sum = self._weight = self._held = None
+        self._sums = self._sum = self._weight = self._held = None
         self._step_names: list[str] | None = None
         self._step_sum: torch.Tensor | None = None
 
     def add(self, blocks: list[Block]) -> None:
         """Add the weighted per-env values of every block (the same blocks, in the same order, at every call)."""
-        weights = torch.cat([w for _, w, _ in blocks], dim=0)
-        values = torch.cat([v for _, _, v in blocks], dim=1)
         if self._layout is None:
             self._layout, row, col = [], 0, 0
             for names, w, v in blocks:
                 self._layout.append((names, slice(row, row + w.shape[0]), slice(col, col + v.shape[1])))
                 row, col = row + w.shape[0], col + v.shape[1]
             with torch.inference_mode(False):  # normal tensors, also when the first call runs in inference mode
-                self._sum = torch.zeros(row, col, device=self.device)
-                self._weight = torch.zeros(row, 1, device=self.device)
+                # the weighted sums and, in the last column, the sums of the weights: one product fills both
+                self._sums = torch.zeros(row, col + 1, device=self.device)
+                self._sum, self._weight = self._sums.split([col, 1], dim=1)
                 self._held = torch.zeros(row, col, device=self.device)
-        self._sum.add_(weights @ values)  # every row with every column: the blocks are the diagonal
-        self._weight.add_(weights.sum(dim=1, keepdim=True))
+                self._ones = torch.ones(1, device=self.device)
+        weights = torch.cat([w for _, w, _ in blocks], dim=0)
+        ones = self._ones.expand(weights.shape[1], 1)  # a view: the weights' sums come with the product
+        values = torch.cat([v for _, _, v in blocks] + [ones], dim=1)
+        self._sums.add_(weights @ values)  # every row with every column: the blocks are the diagonal
 
     def add_step(self, names: list[str], values: torch.Tensor) -> None:
         """Add one step's value of each statistic in ``names`` (the same names at every call). Shape: (k,)."""
@@ -69,8 +71,7 @@ class RunningLog:
             for names, rows, cols in self._layout:
                 for row_names, row in zip(names, self._held[rows, cols].unbind(0), strict=True):
                     out.update(zip(row_names, row.unbind(0), strict=True))
-            self._sum.zero_()
-            self._weight.zero_()
+            self._sums.zero_()
         if self._step_sum is not None and steps > 0:
             out.update(zip(self._step_names, (self._step_sum / steps).unbind(0), strict=True))
             self._step_sum.zero_()

@@ -48,3 +48,16 @@ def vector_rows(data: torch.Tensor, adr, offset: int, width: int) -> torch.Tenso
         return block.unflatten(1, (len(adr), stride))[..., offset : offset + width]
     idx = torch.tensor(adr, device=data.device).unsqueeze(1) + offset + torch.arange(width, device=data.device)
     return data[:, idx]
+
+
+def scale_columns_(data: torch.Tensor, columns: slice | torch.Tensor, factor: torch.Tensor) -> torch.Tensor:
+    """``data[:, columns] *= factor`` in place; returns ``data``.
+
+    With a slice (a :func:`selector` of consecutive indices) that is one kernel on a view; ``*=`` on a subscript
+    would add a copy of the view onto itself, and an index tensor needs the gather and the scatter.
+    """
+    if isinstance(columns, slice):
+        data[:, columns].mul_(factor)
+    else:
+        data[:, columns] *= factor
+    return data
