@@ -79,21 +79,22 @@ class ObstacleCourse:
         self._parked_half = torch.tensor(PARKED_HALF, device=device)
         self.type_onehot = torch.nn.functional.one_hot(self.type_idx, len(self.obstacles)).T.float()  # (types, envs)
         self._type_count = self.type_onehot.sum(dim=1).clamp(min=1.0)  # envs per type (fixed)
-        self._box_centers, self._box_halves = self._box_table()  # (types * levels * 2 sides, slots, 3)
+        self._box_table = self._make_box_table()  # (types * levels * 2 sides, 2, slots, 3): centres, half sizes
         self._row_of_type = self.type_idx * (2 * self.num_levels)  # the first table row of each env's type
-        self.centers = torch.empty(num_envs, self.num_slots, 3, device=device)
-        self.halves = torch.empty(num_envs, self.num_slots, 3, device=device)
+        # each env's boxes, (n, 2, slots, 3): ``centers`` and ``halves`` are views of it, so a rebuild is one write
+        self.boxes = torch.empty(num_envs, 2, self.num_slots, 3, device=device)
+        self.centers, self.halves = self.boxes.unbind(1)  # each (n, slots, 3)
         self.rebuild(torch.arange(num_envs, device=device))
 
-    def _box_table(self) -> tuple[torch.Tensor, torch.Tensor]:
+    def _make_box_table(self) -> torch.Tensor:
         """The boxes of every type at every level on either side, unused slots parked.
 
         An obstacle's geometry is a function of its value and side alone (``Obstacle.boxes``), and both are discrete
         (a level, +1 or -1), so the whole course is one table, computed once; a reset looks its rows up.
 
         Returns:
-            ``(centers, halves)``, each of shape (types * levels * 2, slots, 3), row ``(type * levels + level) * 2 +
-            (side > 0)``.
+            The centres (``[:, 0]``) and half sizes (``[:, 1]``) of the boxes. Shape: (types * levels * 2, 2, slots, 3),
+            row ``(type * levels + level) * 2 + (side > 0)``.
 
         Raises:
             ValueError: An obstacle's ``boxes()`` returned arrays of the wrong shape.
@@ -110,7 +111,7 @@ class ObstacleCourse:
                     f"(n, {obstacle.num_boxes}, 3)"
                 )
             centers[k, :, : obstacle.num_boxes], halves[k, :, : obstacle.num_boxes] = c, h
-        return centers.flatten(0, 1), halves.flatten(0, 1)
+        return torch.stack([centers.flatten(0, 1), halves.flatten(0, 1)], dim=1)
 
     def difficulty(self, env_ids: torch.Tensor | None = None) -> torch.Tensor:
         """Difficulty value of each env's obstacle (type-specific units). Shape: (n,)."""
@@ -132,8 +133,7 @@ class ObstacleCourse:
         drawn = torch.where(torch.rand(n, device=self.device) < 0.5, self._minus_one, self._one)
         put_rows(mask, drawn, self.side)
         row = torch.add(self._row_of_type, self.level, alpha=2) + (self.side > 0)
-        put_rows(mask, self._box_centers[row], self.centers)
-        put_rows(mask, self._box_halves[row], self.halves)
+        put_rows(mask, self._box_table[row], self.boxes)
 
     def update_levels(self, envs: torch.Tensor, travelled: torch.Tensor, commanded: torch.Tensor) -> None:
         """Apply the paper's velocity-travel curriculum to finished episodes.

@@ -146,9 +146,10 @@ class LeggedTraverse(LeggedRobot):
         if stall is not None:  # the stall clock, which only the stall rule reads
             progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(stall.progress)
             put_rows(progressed, self.base_pos[:, 0], self.stall_anchor_x)
-            threshold = self.cfg.commands.small_command_threshold
-            self.stall_time.masked_fill_(progressed | (speed <= threshold), 0.0)
-            self.stall_time.add_(speed > threshold, alpha=self.policy_dt)  # the clock runs while commanded to walk
+            walking = speed > self.cfg.commands.small_command_threshold
+            # the clock runs while commanded to walk, from 0 again where the base progressed; a stand command stops it
+            self.stall_time.masked_fill_(progressed, 0.0)
+            torch.mul(self.stall_time + self.policy_dt, walking, out=self.stall_time)
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
@@ -217,7 +218,7 @@ class LeggedTraverse(LeggedRobot):
         never counts as a pass.
         """
         left = (self.max_episode_length - self.episode_length_buf).clamp(min=0) * self.policy_dt
-        return self.commanded_distance + torch.norm(self.commands[:, :2], dim=1) * left * fell
+        return torch.addcmul(self.commanded_distance, torch.norm(self.commands[:, :2], dim=1) * left, fell)
 
     def _write_slot_geometry(self, envs: torch.Tensor) -> None:
         """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms.
@@ -253,7 +254,7 @@ class LeggedTraverse(LeggedRobot):
     def _end_episodes(self, finished: torch.Tensor) -> None:
         """The curriculum judges the finished episodes (then the base env logs them)."""
         self._travelled = self.sim.qpos[:, 0] - self.start_pos[:, 0]  # along x since the start (may be < 0)
-        self._fell = (~self.time_out_buf).float()  # ended before the time-out: a fall, or leaving the lane
+        torch.logical_not(self.time_out_buf, out=self._fell)  # 1 where it ended before the time-out: a fall, the lane
         self.course.update_levels(finished, self._travelled.clamp(min=0.0), self._judged_distance(self._fell))
         super()._end_episodes(finished)
 
