@@ -31,7 +31,7 @@ from legged_traverse.utils.config import class_to_dict
 from legged_traverse.utils.declared_ranges import check_added_mass, check_env_cfg
 from legged_traverse.utils.host_syncs import env_mask, put_rows
 from legged_traverse.utils.math import rotation_rows
-from legged_traverse.utils.views import scale_columns_, vector_rows
+from legged_traverse.utils.views import scale_columns_, set_block_views, vector_rows
 
 # Model fields given one copy per world: friction, base mass and CoM, and motor strength (the PD gains).
 DR_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm")
@@ -74,11 +74,9 @@ class LeggedRobot(EpisodeLogging, VecEnv):
 
         self._init_indices()
         check_added_mass(cfg, self.nominal_base_mass)  # the base keeps a positive mass
-        self._init_buffers()
         self.reward_terms = resolve_reward_terms(class_to_dict(cfg.rewards), self.policy_dt)
         self._reward_scales = torch.tensor([scale for _, scale in self.reward_terms.values()], device=self.device)
-        # (n, terms): each term's scaled reward summed over the episode so far; episode_sums gives it by name
-        self.episode_reward_sums = torch.zeros(self.num_envs, len(self.reward_terms), device=self.device)
+        self._init_buffers()
         if verbose:
             print(format_reward_table(self.reward_terms, self.policy_dt))
         self.history_length = int(cfg.observations.history_length)
@@ -127,16 +125,11 @@ class LeggedRobot(EpisodeLogging, VecEnv):
     def _init_buffers(self) -> None:
         n, a, dev = self.num_envs, self.num_actions, self.device
         z = lambda *shape, dtype=torch.float: torch.zeros(*shape, device=dev, dtype=dtype)  # noqa: E731
-        # the per-env float buffers that a reset zeroes, as views of one block (one kernel to zero them)
-        self._zeroed_at_reset = z(n, 4 * a + len(self.cfg.asset.foot_bodies))
-        self.actions, self.last_actions, self.last_dof_vel, self.last_torques, self.feet_air_time = (
-            self._zeroed_at_reset.split([a, a, a, a, len(self.cfg.asset.foot_bodies)], dim=1)
-        )
-        self.commands = z(n, 4)
         self.num_feet = len(self.cfg.asset.foot_bodies)
+        self._zeroed_blocks = set_block_views(self, self._buffers_zeroed_at_reset(), n, dev)
+        self.commands = z(n, 4)
         self.feet_air_time_at_touchdown = z(n, self.num_feet)
         self.feet_first_contact = z(n, self.num_feet)
-        self.last_feet_contact = z(n, self.num_feet, dtype=torch.bool)
         self.feet_pos, self.last_feet_pos = z(n, self.num_feet, 3), z(n, self.num_feet, 3)
         self.feet_vel = z(n, self.num_feet, 3)  # finite difference over one policy step; zero on an episode's first
         # envs whose next step starts afresh (reset, or placed): their feet velocity and their observation history
@@ -326,6 +319,24 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         self.feet_air_time.masked_fill_(filtered, 0.0)
         self.last_feet_contact.copy_(contact)
 
+    def _buffers_zeroed_at_reset(self) -> dict[str, tuple[int, torch.dtype]]:
+        """The per-env buffers that a reset zeroes: name -> (columns, dtype), 0 columns for shape (n,).
+
+        They are views of one block per dtype (:func:`~legged_traverse.utils.views.set_block_views`), so a reset zeroes
+        them in one kernel each. Tasks add theirs.
+        """
+        a, feet, f = self.num_actions, self.num_feet, torch.float
+        return {
+            "actions": (a, f),
+            "last_actions": (a, f),
+            "last_dof_vel": (a, f),
+            "last_torques": (a, f),
+            "feet_air_time": (feet, f),
+            # each term's scaled reward summed over the episode so far; episode_sums gives it by name
+            "episode_reward_sums": (len(self.reward_terms), f),
+            "last_feet_contact": (feet, torch.bool),
+        }
+
     def _fresh_draws(self) -> torch.Tensor:
         """This step's uniform draws for every env: new commands, start joint factors and start velocities.
 
@@ -438,11 +449,10 @@ class LeggedRobot(EpisodeLogging, VecEnv):
         for e in self.interval_events:  # no draw at all without interval events: evaluation rollouts stay the same
             put_rows(mask, events.draw_countdown(e.interval, self.num_envs, self.device), self.event_countdown[e.name])
         put_rows(mask, self._fresh_draws()[:, :4], self.commands)
-        self._zeroed_at_reset.masked_fill_(col, 0.0)  # actions, last actions, joint speeds and torques, air time
-        self.last_feet_contact.masked_fill_(col, False)
+        for block in self._zeroed_blocks:  # actions, last actions, joint speeds and torques, air time, ...
+            block.masked_fill_(col, 0)
         self._fresh_flags |= col  # feet_pos_fresh, history_fresh
         self.episode_length_buf.masked_fill_(mask, 0)
-        self.episode_reward_sums.masked_fill_(col, 0.0)
 
     def _reset_physics(self, mask: torch.Tensor) -> None:
         """Start pose, velocity, controls and sensor/solver state of the worlds in ``mask`` (drawn for all)."""

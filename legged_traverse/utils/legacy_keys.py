@@ -87,6 +87,7 @@ PER_JOINT = ("control.stiffness", "control.damping")  # one number once, one per
 ATTRIBUTES: dict[str, tuple[str, str] | None] = {
     **{f"dr_{name}": ("dr", name) for name in RANDOMISED},
     **dict.fromkeys(("contact_fall_buf", "tilt_fall_buf", "left_lane_buf", "stalled_buf"), None),  # termination_fired
+    "_zeroed_at_reset": None,  # the block of buffers a reset zeroes: its views are kept by their own names
 }
 
 

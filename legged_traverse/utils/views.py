@@ -61,3 +61,26 @@ def scale_columns_(data: torch.Tensor, columns: slice | torch.Tensor, factor: to
     else:
         data[:, columns] *= factor
     return data
+
+
+def set_block_views(owner, specs: dict[str, tuple[int, torch.dtype]], num_envs: int, device=None) -> list[torch.Tensor]:
+    """Set attributes of ``owner`` as zeroed views of one block per dtype, so one kernel writes all of a block's.
+
+    Args:
+        owner: The object that gets the attributes.
+        specs: Attribute name -> (columns, dtype); 0 columns gives a buffer of shape (num_envs,), else
+            (num_envs, columns).
+        num_envs: Rows of every buffer.
+        device: Torch device of the blocks.
+
+    Returns:
+        The blocks, each of shape (num_envs, total columns of its dtype).
+    """
+    blocks = []
+    for dtype in dict.fromkeys(d for _, d in specs.values()):
+        names = [name for name, (_, d) in specs.items() if d == dtype]
+        widths = [max(specs[name][0], 1) for name in names]
+        blocks.append(torch.zeros(num_envs, sum(widths), device=device, dtype=dtype))
+        for name, view in zip(names, blocks[-1].split(widths, dim=1), strict=True):
+            setattr(owner, name, view if specs[name][0] else view.squeeze(1))
+    return blocks

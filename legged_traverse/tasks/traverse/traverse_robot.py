@@ -89,15 +89,20 @@ class LeggedTraverse(LeggedRobot):
         self.is_foot = torch.zeros(len(self.link_names), dtype=torch.bool, device=dev)
         self.is_foot[self.feet_idx] = True
         self.slot_geoms = torch.tensor(self.scene.slot_geoms, device=dev, dtype=torch.long)
-        self.commanded_distance = torch.zeros(self.num_envs, device=dev)
         self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
-        self.passed_goal = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # this episode, so far
         self.goal_crossed = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # first crossed this step
         self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
-        self.stall_time = torch.zeros(self.num_envs, device=dev)  # [s] commanded to walk since then
         self._fell = torch.zeros(self.num_envs, device=dev)  # 1 where the episode ending now ended early (float)
         self._travelled = torch.zeros(self.num_envs, device=dev)  # [m] along x, of the episode ending now
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
+
+    def _buffers_zeroed_at_reset(self) -> dict[str, tuple[int, torch.dtype]]:
+        """The base env's, the commanded distance [m], the stall clock [s] and ``passed_goal``.
+
+        The stall clock ``stall_time`` is the time commanded to walk since the base last made progress.
+        """
+        clocks = {"commanded_distance": (0, torch.float), "stall_time": (0, torch.float)}
+        return super()._buffers_zeroed_at_reset() | clocks | {"passed_goal": (0, torch.bool)}
 
     # ------------------------------------------------------------------ state
     def _read_sensors(self) -> None:
@@ -204,11 +209,8 @@ class LeggedTraverse(LeggedRobot):
         self.course.rebuild(mask)
         self.penetrable_walls.redraw(mask)
         self._write_slot_geometry(mask)
-        self.commanded_distance.masked_fill_(mask, 0.0)
         put_rows(mask, self.sim.qpos[:, 0:3], self.start_pos)
         put_rows(mask, self.start_pos[:, 0], self.stall_anchor_x)
-        self.stall_time.masked_fill_(mask, 0.0)
-        self.passed_goal.masked_fill_(mask, False)
 
     def _judged_distance(self, fell: torch.Tensor) -> torch.Tensor:
         """The commanded distance a finished episode is judged against by the curriculum, for every env (n,).
