@@ -102,6 +102,8 @@ def make_state(n: int = N, cfg=None, **overrides) -> types.SimpleNamespace:
         setattr(s, k, v)
     if "base_yaw" not in overrides:  # the env derives it from base_quat at every state read
         s.base_yaw = yaw_from_quat(s.base_quat)
+    if "heading_speed" not in overrides:  # the env keeps it once per step, before the rewards
+        s.heading_speed = importlib.import_module(MODULE).heading_speed(s)
     s.hip_dofs = selector(s.hip_dof_idx, strided=True)  # as the env selects them (model_indices)
     return s
 

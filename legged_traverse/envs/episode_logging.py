@@ -68,7 +68,7 @@ class EpisodeLogging:
         values = [self.episode_reward_sums / self.max_episode_length_s]
         if self.termination_terms:
             names += [b.term.episode_key for b in self.termination_terms.values()]
-            values.append(self.termination_fired.float())
+            values.append(self.termination_fired)  # bool: the cat makes it float (one kernel for both)
         if not names:
             return []
         return [([names], finished.unsqueeze(0), torch.cat(values, dim=1) if len(values) > 1 else values[0])]

@@ -16,7 +16,9 @@ State read here, beyond that of the base terms:
     RR (``hip_dof_idx`` as a slice where evenly spaced, else a LongTensor);
     ``collision_labels`` (n, links) bool; ``last_torques`` (n, 12); ``feet_force`` (n, 4, 3) world-frame total
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
-    ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit.
+    ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit;
+    ``heading_speed`` (n,) the base speed along the commanded heading (:func:`heading_speed`, which the env keeps once
+    per step for the two terms that read it).
 
 Parameters (``rewards.<term>.<parameter>``): ``goal_velocity.k_positive`` / ``k_negative`` (paper: 1, −3),
 ``yaw_tracking.k`` (4), ``hip_position.guide_weight`` / ``natural_weight`` (W1 = W2 = 0.5).
@@ -36,6 +38,7 @@ __all__ = [
     "feet_stumble",
     "goal_reached",
     "goal_velocity",
+    "heading_speed",
     "hip_position",
     "overspeed",
     "wall_penetration",
@@ -46,16 +49,23 @@ FEET_STUMBLE_RATIO = 4.0  # Table III: |F_hor| > 4 |F_ver|
 
 
 # --------------------------------------------------------------------------- task
+def heading_speed(s) -> torch.Tensor:
+    """``p = v · cos(θ_cmd − θ_yaw)``: the forward base speed projected onto the commanded heading. Shape: (n,).
+
+    The env keeps it as ``s.heading_speed`` at every step, after the commands of the step are drawn.
+    """
+    return s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - s.base_yaw)
+
+
 def _speed_along_heading(s) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """The commanded speed, the base speed along the commanded heading and whether the command is to walk.
 
     Returns:
-        ``(v_cmd, p, moving)``: the commanded speed, the forward base speed projected onto the commanded heading, and
-        whether the command is to walk (at least ``cfg.commands.small_command_threshold``). Each shape: (n,).
+        ``(v_cmd, p, moving)``: the commanded speed, ``s.heading_speed`` (:func:`heading_speed`), and whether the
+        command is to walk (at least ``cfg.commands.small_command_threshold``). Each shape: (n,).
     """
     v_cmd = s.commands[:, 0]
-    p = s.base_lin_vel[:, 0] * torch.cos(s.commands[:, 3] - s.base_yaw)
-    return v_cmd, p, v_cmd >= s.cfg.commands.small_command_threshold
+    return v_cmd, s.heading_speed, v_cmd >= s.cfg.commands.small_command_threshold
 
 
 @reward

@@ -10,6 +10,7 @@ from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.sim.scene import Scene, build_scene
 from legged_traverse.sim.warp_sim import body_ids
 from legged_traverse.tasks.traverse import collision
+from legged_traverse.tasks.traverse.rewards import heading_speed
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
 from legged_traverse.terrain.penetrable_walls import PenetrableWalls, penetrable_settings
 from legged_traverse.utils.host_syncs import env_mask, put_rows
@@ -158,6 +159,10 @@ class LeggedTraverse(LeggedRobot):
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
+
+    def _compute_reward(self) -> None:
+        self.heading_speed = heading_speed(self)  # read by goal_velocity and overspeed: computed once per step
+        super()._compute_reward()
 
     def _stall_rule(self):
         """The stall rule's config group (``terminations.stall``), or ``None`` where it is off."""
