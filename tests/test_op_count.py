@@ -15,9 +15,9 @@ from legged_traverse.registry import task_registry
 from legged_traverse.utils.op_count import count_ops, op_table
 
 STEPS = 24
-# Kernel-launching ops per step. go2_traverse: 960 before the batching of issue 27 (target 300), 321 now; go2_flat: 507
-# before, 182 now.
-OP_BUDGET = {"go2_flat": 190, "go2_traverse": 330}
+# Kernel-launching ops per step. go2_traverse: 960 before the batching of issue 27 (target 300), 321 before its item 3,
+# 297.7 now; go2_flat: 507 before, 182 before item 3, 170.4 now.
+OP_BUDGET = {"go2_flat": 174, "go2_traverse": 300}
 
 
 def ops_per_step(task: str) -> tuple[float, str]:
