@@ -48,3 +48,39 @@ def vector_rows(data: torch.Tensor, adr, offset: int, width: int) -> torch.Tenso
         return block.unflatten(1, (len(adr), stride))[..., offset : offset + width]
     idx = torch.tensor(adr, device=data.device).unsqueeze(1) + offset + torch.arange(width, device=data.device)
     return data[:, idx]
+
+
+def scale_columns_(data: torch.Tensor, columns: slice | torch.Tensor, factor: torch.Tensor) -> torch.Tensor:
+    """``data[:, columns] *= factor`` in place; returns ``data``.
+
+    With a slice (a :func:`selector` of consecutive indices) that is one kernel on a view; ``*=`` on a subscript
+    would add a copy of the view onto itself, and an index tensor needs the gather and the scatter.
+    """
+    if isinstance(columns, slice):
+        data[:, columns].mul_(factor)
+    else:
+        data[:, columns] *= factor
+    return data
+
+
+def set_block_views(owner, specs: dict[str, tuple[int, torch.dtype]], num_envs: int, device=None) -> list[torch.Tensor]:
+    """Set attributes of ``owner`` as zeroed views of one block per dtype, so one kernel writes all of a block's.
+
+    Args:
+        owner: The object that gets the attributes.
+        specs: Attribute name -> (columns, dtype); 0 columns gives a buffer of shape (num_envs,), else
+            (num_envs, columns).
+        num_envs: Rows of every buffer.
+        device: Torch device of the blocks.
+
+    Returns:
+        The blocks, each of shape (num_envs, total columns of its dtype).
+    """
+    blocks = []
+    for dtype in dict.fromkeys(d for _, d in specs.values()):
+        names = [name for name, (_, d) in specs.items() if d == dtype]
+        widths = [max(specs[name][0], 1) for name in names]
+        blocks.append(torch.zeros(num_envs, sum(widths), device=device, dtype=dtype))
+        for name, view in zip(names, blocks[-1].split(widths, dim=1), strict=True):
+            setattr(owner, name, view if specs[name][0] else view.squeeze(1))
+    return blocks

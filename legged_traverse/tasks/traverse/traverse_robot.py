@@ -10,6 +10,7 @@ from legged_traverse.envs.legged_robot import LeggedRobot
 from legged_traverse.sim.scene import Scene, build_scene
 from legged_traverse.sim.warp_sim import body_ids
 from legged_traverse.tasks.traverse import collision
+from legged_traverse.tasks.traverse.rewards import heading_speed
 from legged_traverse.terrain.course import ObstacleCourse, make_obstacles
 from legged_traverse.terrain.penetrable_walls import PenetrableWalls, penetrable_settings
 from legged_traverse.utils.host_syncs import env_mask, put_rows
@@ -88,15 +89,20 @@ class LeggedTraverse(LeggedRobot):
         self.is_foot = torch.zeros(len(self.link_names), dtype=torch.bool, device=dev)
         self.is_foot[self.feet_idx] = True
         self.slot_geoms = torch.tensor(self.scene.slot_geoms, device=dev, dtype=torch.long)
-        self.commanded_distance = torch.zeros(self.num_envs, device=dev)
         self.start_pos = torch.zeros(self.num_envs, 3, device=dev)
-        self.passed_goal = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # this episode, so far
         self.goal_crossed = torch.zeros(self.num_envs, dtype=torch.bool, device=dev)  # first crossed this step
         self.stall_anchor_x = torch.zeros(self.num_envs, device=dev)  # where the base last made progress
-        self.stall_time = torch.zeros(self.num_envs, device=dev)  # [s] commanded to walk since then
         self._fell = torch.zeros(self.num_envs, device=dev)  # 1 where the episode ending now ended early (float)
         self._travelled = torch.zeros(self.num_envs, device=dev)  # [m] along x, of the episode ending now
         self.collision_domain = torch.zeros(self.num_envs, self.domain_offsets.shape[0], dtype=torch.bool, device=dev)
+
+    def _buffers_zeroed_at_reset(self) -> dict[str, tuple[int, torch.dtype]]:
+        """The base env's, the commanded distance [m], the stall clock [s] and ``passed_goal``.
+
+        The stall clock ``stall_time`` is the time commanded to walk since the base last made progress.
+        """
+        clocks = {"commanded_distance": (0, torch.float), "stall_time": (0, torch.float)}
+        return super()._buffers_zeroed_at_reset() | clocks | {"passed_goal": (0, torch.bool)}
 
     # ------------------------------------------------------------------ state
     def _read_sensors(self) -> None:
@@ -145,12 +151,17 @@ class LeggedTraverse(LeggedRobot):
         if stall is not None:  # the stall clock, which only the stall rule reads
             progressed = self.base_pos[:, 0] > self.stall_anchor_x + float(stall.progress)
             put_rows(progressed, self.base_pos[:, 0], self.stall_anchor_x)
-            threshold = self.cfg.commands.small_command_threshold
-            self.stall_time.masked_fill_(progressed | (speed <= threshold), 0.0)
-            self.stall_time.add_(speed > threshold, alpha=self.policy_dt)  # the clock runs while commanded to walk
+            walking = speed > self.cfg.commands.small_command_threshold
+            # the clock runs while commanded to walk, from 0 again where the base progressed; a stand command stops it
+            self.stall_time.masked_fill_(progressed, 0.0)
+            torch.mul(self.stall_time + self.policy_dt, walking, out=self.stall_time)
         past = self.base_pos[:, 0] >= self.course.goal_x
         self.goal_crossed = past & ~self.passed_goal
         self.passed_goal |= past
+
+    def _compute_reward(self) -> None:
+        self.heading_speed = heading_speed(self)  # read by goal_velocity and overspeed: computed once per step
+        super()._compute_reward()
 
     def _stall_rule(self):
         """The stall rule's config group (``terminations.stall``), or ``None`` where it is off."""
@@ -202,11 +213,8 @@ class LeggedTraverse(LeggedRobot):
         self.course.rebuild(mask)
         self.penetrable_walls.redraw(mask)
         self._write_slot_geometry(mask)
-        self.commanded_distance.masked_fill_(mask, 0.0)
         put_rows(mask, self.sim.qpos[:, 0:3], self.start_pos)
         put_rows(mask, self.start_pos[:, 0], self.stall_anchor_x)
-        self.stall_time.masked_fill_(mask, 0.0)
-        self.passed_goal.masked_fill_(mask, False)
 
     def _judged_distance(self, fell: torch.Tensor) -> torch.Tensor:
         """The commanded distance a finished episode is judged against by the curriculum, for every env (n,).
@@ -216,7 +224,7 @@ class LeggedTraverse(LeggedRobot):
         never counts as a pass.
         """
         left = (self.max_episode_length - self.episode_length_buf).clamp(min=0) * self.policy_dt
-        return self.commanded_distance + torch.norm(self.commands[:, :2], dim=1) * left * fell
+        return torch.addcmul(self.commanded_distance, torch.norm(self.commands[:, :2], dim=1) * left, fell)
 
     def _write_slot_geometry(self, envs: torch.Tensor) -> None:
         """Copy the course boxes of ``envs`` (a boolean mask over all envs, or env ids) into their worlds' slot geoms.
@@ -252,7 +260,7 @@ class LeggedTraverse(LeggedRobot):
     def _end_episodes(self, finished: torch.Tensor) -> None:
         """The curriculum judges the finished episodes (then the base env logs them)."""
         self._travelled = self.sim.qpos[:, 0] - self.start_pos[:, 0]  # along x since the start (may be < 0)
-        self._fell = (~self.time_out_buf).float()  # ended before the time-out: a fall, or leaving the lane
+        torch.logical_not(self.time_out_buf, out=self._fell)  # 1 where it ended before the time-out: a fall, the lane
         self.course.update_levels(finished, self._travelled.clamp(min=0.0), self._judged_distance(self._fell))
         super()._end_episodes(finished)
 
