@@ -55,7 +55,7 @@ def test_a_robot_put_into_the_riser_touches_it_and_one_put_past_the_goal_passes(
 
 def test_bad_input_is_one_line(capsys):
     with pytest.raises(SystemExit):
-        trace_obstacle.main(["--obstacle", "stairs", "--value", "0.1", "--device", "cpu", "--load_run", "x"])
+        trace_obstacle.main(["--obstacle", "no_such_type", "--value", "0.1", "--device", "cpu", "--load_run", "x"])
     assert "unknown obstacle type" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         trace_obstacle.main(["--obstacle", "highland", "--value", "-0.1", "--device", "cpu", "--load_run", "x"])

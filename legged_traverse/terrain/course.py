@@ -114,7 +114,7 @@ class ObstacleCourse:
         return torch.stack([centers.flatten(0, 1), halves.flatten(0, 1)], dim=1)
 
     def type_boxes(self, k: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Type ``k``'s rows of the course's box table (:meth:`_box_table`), its own box slots only.
+        """Type ``k``'s rows of the course's box table (:meth:`_make_box_table`), its own box slots only.
 
         Returns:
             ``(values, centers, halves)``: each row's difficulty value, shape (levels * 2,), and its boxes, each of
@@ -122,7 +122,8 @@ class ObstacleCourse:
         """
         rows = slice(2 * self.num_levels * k, 2 * self.num_levels * (k + 1))
         n = self.obstacles[k].num_boxes
-        return self.values[k].repeat_interleave(2), self._box_centers[rows, :n], self._box_halves[rows, :n]
+        table = self._box_table[rows, :, :n]
+        return self.values[k].repeat_interleave(2), table[:, 0], table[:, 1]
 
     def difficulty(self, env_ids: torch.Tensor | None = None) -> torch.Tensor:
         """Difficulty value of each env's obstacle (type-specific units). Shape: (n,)."""
