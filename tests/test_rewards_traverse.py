@@ -30,6 +30,7 @@ NEW_TERMS = {
     "hip_position",
     "collision_links",
     "overspeed",
+    "lean_away_from_obstacle",
     "wall_penetration",
     "delta_torques",
     "action_rate_norm",
@@ -57,6 +58,7 @@ def make_cfg(
         goal_velocity=ns(k_positive=k_positive, k_negative=k_negative),
         yaw_tracking=ns(k=yaw_k),
         hip_position=ns(guide_weight=guide_weight, natural_weight=natural_weight),
+        lean_away_from_obstacle=ns(margin=0.5),
     )
     return ns(rewards=rewards, commands=ns(small_command_threshold=0.1))
 
@@ -132,6 +134,9 @@ def random_state(seed: int = 0, n: int = N) -> types.SimpleNamespace:
         reset_buf=r(n) > 0,
         time_out_buf=r(n) > 0,
         wall_penetration_depth=r(n).abs(),
+        base_pos=r(n, 3) * 3,
+        projected_gravity=torch.nn.functional.normalize(r(n, 3), dim=1),
+        course=types.SimpleNamespace(cfg=types.SimpleNamespace(start_x=1.2), goal_x=torch.full((n,), 4.7)),
     )
 
 
@@ -374,3 +379,16 @@ def test_new_terms_are_pure(rt, name, seed):
     for k, v in before.items():
         assert torch.equal(getattr(s, k), v), f"{name} returns a view of {k}"
     torch.testing.assert_close(fn(s), r - 123.0)
+
+
+def test_lean_away_from_obstacle_counts_the_tilt_only_away_from_the_obstacle(rt):
+    """A 16 deg lean costs sin^2(16 deg) well before the front edge and past the goal line, nothing near or in it."""
+    lean = math.radians(16.0)
+    x = torch.tensor([0.0, 0.69, 0.71, 1.5, 4.6, 4.8, 0.0])  # front edge 1.2, margin 0.5, goal line 4.7
+    s = make_state(7, base_pos=torch.stack([x, torch.zeros(7), torch.full((7,), 0.3)], dim=1))
+    s.projected_gravity = torch.tensor([0.0, -math.sin(lean), -math.cos(lean)]).repeat(7, 1)
+    s.projected_gravity[6] = torch.tensor([0.0, 0.0, -1.0])  # upright, far before the obstacle
+    s.course = types.SimpleNamespace(cfg=types.SimpleNamespace(start_x=1.2), goal_x=torch.full((7,), 4.7))
+    r = term("lean_away_from_obstacle", s)
+    expected = math.sin(lean) ** 2
+    torch.testing.assert_close(r, torch.tensor([expected, expected, 0.0, 0.0, 0.0, expected, 0.0]))

@@ -83,6 +83,10 @@ class Go2TraverseCfg(Go2Cfg):
         class overspeed:
             weight = -2.0  # not in Table III: without it the teacher runs ~1.6 m/s at every command (speed sweep)
 
+        class lean_away_from_obstacle:
+            weight = 0.0  # off (not in Table III); the teachers lean 10-19 deg on open ground (speed sweep roll_deg)
+            margin = 0.5  # [m] before the front edge where the tilt stops counting (the head touches at ~0.34 m)
+
         class lin_vel_z:
             weight = -0.5
 

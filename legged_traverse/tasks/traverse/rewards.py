@@ -18,7 +18,7 @@ State read here, beyond that of the base terms:
     contact force per foot; ``goal_crossed`` (n,) bool, the base crossed its obstacle's goal line this step;
     ``reset_buf`` / ``time_out_buf`` (n,) bool, the episode ends this step / by its time limit;
     ``heading_speed`` (n,) the base speed along the commanded heading (:func:`heading_speed`, which the env keeps once
-    per step for the two terms that read it).
+    per step for the two terms that read it); ``course`` the obstacle course (``cfg.start_x``, each env's ``goal_x``).
 
 Parameters (``rewards.<term>.<parameter>``): ``goal_velocity.k_positive`` / ``k_negative`` (paper: 1, −3),
 ``yaw_tracking.k`` (4), ``hip_position.guide_weight`` / ``natural_weight`` (W1 = W2 = 0.5).
@@ -40,6 +40,7 @@ __all__ = [
     "goal_velocity",
     "heading_speed",
     "hip_position",
+    "lean_away_from_obstacle",
     "overspeed",
     "wall_penetration",
     "yaw_tracking",
@@ -170,6 +171,20 @@ def wall_penetration(s) -> torch.Tensor:
     collision terms' business instead.
     """
     return s.wall_penetration_depth.clone()
+
+
+@reward
+def lean_away_from_obstacle(s, margin: float) -> torch.Tensor:
+    """Squared base tilt away from the obstacle: more than ``margin`` [m] before its front edge or past its goal line.
+
+    The tilt is legged_gym's ``orientation``, the horizontal part of gravity in the base frame; 0 in between. Not in
+    Table III. A blind teacher learns to lean all the time (the speed sweep's ``roll_deg``: 15-19 deg on open
+    ground for the fine-tune 8544), ready for a crack it cannot see; the paper's robot rolls after its hips touch the
+    walls. Near and inside the obstacle the term is silent, so a tilt that the contacts call for costs nothing.
+    """
+    x = s.base_pos[:, 0]
+    away = (x < s.course.cfg.start_x - margin) | (x > s.course.goal_x)
+    return torch.sum(torch.square(s.projected_gravity[:, :2]), dim=1) * away
 
 
 # --------------------------------------------------------------------------- regularisation
