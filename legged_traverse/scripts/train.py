@@ -99,7 +99,7 @@ def check_same_task(checkpoint: str, task: str) -> None:
 
 # The groups whose change alters what a resumed run learns; the rest (num_envs, run names, ...) may differ freely.
 DRIFT_GROUPS = {
-    "env_cfg.json": ("rewards", "obstacles", "commands", "events", "control"),
+    "env_cfg.json": ("rewards", "terminations", "observations", "obstacles", "commands", "events", "control"),
     "train_cfg.json": ("algorithm",),
 }
 
