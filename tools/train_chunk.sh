@@ -27,6 +27,9 @@ cp "$run"/env_cfg.json "$run"/train_cfg.json "$out"/
 # parts (here: cat model_<it>.pt.part_* > model_<it>.pt).
 split -b 15M "$ckpt" "$out/$(basename "$ckpt").part_"
 cp "$run"/events.out.tfevents.* "$out"/ 2>/dev/null || true
+# what the resume changed or could not carry over (settings that differ from the run's, physics restored, state
+# started afresh): in the reply, not only in train.log, so a recipe slip is seen while the machine is still held
+grep -E "^note:|the setting this policy was trained with|starting afresh" "$out/train.log" || true
 grep -E "Learning iteration|Computation|Iteration time|time limit" "$out/train.log" | tail -4
 if [ "${EVAL:-0}" = 1 ]; then
   python -m legged_traverse.scripts.evaluate --task "$task" --load_run "$run" --num_envs "${EVAL_ENVS:-2048}" \
