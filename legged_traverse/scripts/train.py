@@ -20,7 +20,12 @@ from legged_traverse.utils.config import class_to_dict, differences
 from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
-from legged_traverse.utils.trained_physics import apply_trained_physics, recorded_env_cfg
+from legged_traverse.utils.trained_physics import (
+    RECIPE_GROUPS,
+    apply_trained_physics,
+    apply_trained_recipe,
+    recorded_env_cfg,
+)
 from rsl_ext.runners.on_policy_runner import load_checkpoint_file
 
 
@@ -52,6 +57,9 @@ def train(args):
     trained_from = resume_path or teacher_path
     if trained_from:
         for line in apply_trained_physics(env_cfg, trained_from, getattr(args, "set", None)):
+            print(line)
+    if resume_path and getattr(args, "recipe", "task") == "run":  # the run's rewards, rules, course, PPO, ...
+        for line in apply_trained_recipe(env_cfg, train_cfg, resume_path, getattr(args, "set", None)):
             print(line)
     if resume_path and ranks.is_main:  # what still differs from the run: --set, and the groups not restored
         warn_config_drift(os.path.dirname(resume_path), env_cfg, train_cfg)
@@ -98,10 +106,7 @@ def check_same_task(checkpoint: str, task: str) -> None:
 
 
 # The groups whose change alters what a resumed run learns; the rest (num_envs, run names, ...) may differ freely.
-DRIFT_GROUPS = {
-    "env_cfg.json": ("rewards", "terminations", "observations", "obstacles", "commands", "events", "control"),
-    "train_cfg.json": ("algorithm",),
-}
+DRIFT_GROUPS = {**RECIPE_GROUPS, "env_cfg.json": (*RECIPE_GROUPS["env_cfg.json"], "control")}
 
 
 def warn_config_drift(run_dir: str, env_cfg, train_cfg) -> None:
@@ -127,6 +132,14 @@ def build_parser():
         "--teacher_run",
         default=None,
         help="student tasks: teacher run folder/name or .pt file (default: the task's, the shipped teacher)",
+    )
+    p.add_argument(
+        "--recipe",
+        choices=("task", "run"),
+        default="task",
+        help="with --resume: train on the task's settings of today plus --set, as legged_gym does (task), or on the "
+        "run's own rewards, rules, course, commands, events and PPO settings plus --set (run); either way a note "
+        "names each learning setting that differs from the run's",
     )
     p.add_argument(
         "--distributed",

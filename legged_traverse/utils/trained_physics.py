@@ -7,6 +7,10 @@ taken from the run, key by key, whatever the keys are. Not taken: the simulator'
 executed (:data:`RUNTIME_KEYS`), which change what a machine can run, not what is simulated. A setting the run does
 not record keeps the value of runs that predate it (:data:`LEGACY_VALUES`), else the current one. A
 ``--set env.control.<key>=…`` (or ``env.sim.<key>``) on the command line still wins.
+
+``train.py --resume --recipe run`` takes the run's learning recipe the same way (:func:`apply_trained_recipe`): its
+rewards, terminations, observations, obstacles, commands, events and PPO settings (:data:`RECIPE_GROUPS`), so that
+a resume goes on with what the run was trained on, not with the task's defaults of today.
 """
 
 from __future__ import annotations
@@ -19,6 +23,11 @@ from legged_traverse.utils.legacy_keys import current_form, translate
 from legged_traverse.utils.run_setup import parse_setting
 
 TRAINED_GROUPS = ("control", "sim")
+# The learning recipe of a run, per config file: what ``--recipe run`` restores and a resume's drift note compares.
+RECIPE_GROUPS = {
+    "env_cfg.json": ("rewards", "terminations", "observations", "obstacles", "commands", "events"),
+    "train_cfg.json": ("algorithm",),
+}
 # Capacity and execution, not physics: a run's buffer sizes may be too small for harder evaluation courses, and CUDA
 # graphs and the health-check interval give the same steps (tests/test_step_graph.py, test_host_syncs.py).
 RUNTIME_KEYS = frozenset(
@@ -31,14 +40,8 @@ LEGACY_VALUES = {"control.clamp_targets_to_joint_range": True}
 def recorded_env_cfg(checkpoint_path: str) -> tuple[dict, str] | None:
     """The ``env_cfg.json`` beside ``checkpoint_path`` and its path; None where there is none or it is unreadable."""
     path = os.path.join(os.path.dirname(os.path.abspath(checkpoint_path)), "env_cfg.json")
-    if not os.path.isfile(path):
-        return None
-    try:
-        with open(path) as f:
-            recorded = json.load(f)
-    except (OSError, ValueError):
-        return None
-    return (recorded, path) if isinstance(recorded, dict) else None
+    recorded = _read_json(path)
+    return None if recorded is None else (recorded, path)
 
 
 def apply_trained_physics(env_cfg, checkpoint_path: str, cli_settings: list[str] | None = None) -> list[str]:
@@ -61,13 +64,53 @@ def apply_trained_physics(env_cfg, checkpoint_path: str, cli_settings: list[str]
     return lines
 
 
-def _set_paths(env_cfg, cli_settings: list[str]) -> set[str]:
-    """The env settings that ``--set`` names, in today's keys (an old key counts where it now lives)."""
+def apply_trained_recipe(env_cfg, train_cfg, checkpoint_path: str, cli_settings: list[str] | None = None) -> list[str]:
+    """Set the :data:`RECIPE_GROUPS` of both configs to what the run of ``checkpoint_path`` recorded.
+
+    Key by key as :func:`apply_trained_physics` does: a run's keys of its day are read in today's, a ``--set`` still
+    wins, and a setting the run does not record (a term of later days) keeps today's value, which the drift note then
+    names. A term that the run had off (``None``) is off.
+
+    Returns:
+        One line per setting changed, naming the file it came from.
+    """
+    lines = []
+    run_dir = os.path.dirname(os.path.abspath(checkpoint_path))
+    for name, cfg, target in (("env_cfg.json", env_cfg, "env"), ("train_cfg.json", train_cfg, "train")):
+        recorded = _read_json(os.path.join(run_dir, name))
+        if recorded is None:
+            continue
+        if target == "env":
+            recorded = current_form(recorded, like=class_to_dict(cfg))
+        explicit = _set_paths(env_cfg, cli_settings or [], target)
+        for group in RECIPE_GROUPS[name]:
+            node = getattr(cfg, group, None)
+            if node is not None and group in recorded:
+                lines += _restore(node, recorded[group], group, explicit, os.path.join(run_dir, name))
+    return lines
+
+
+def _read_json(path: str) -> dict | None:
+    """The dict in the JSON file at ``path``; None where there is none or it is unreadable."""
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _set_paths(env_cfg, cli_settings: list[str], target: str = "env") -> set[str]:
+    """The settings of ``target`` (env or train) that ``--set`` names; an old env key counts where it now lives."""
     paths = set()
     for text in cli_settings:
-        target, key, value = parse_setting(text)
+        where, key, value = parse_setting(text)
+        if where != target:
+            continue
         if target == "env":
             paths.update(new for new, _ in translate(env_cfg, key, value)[0])
+        else:
+            paths.add(key)
     return paths
 
 
@@ -80,7 +123,11 @@ def _restore(node, recorded, where: str, explicit: set[str], path: str) -> list[
         if dotted in RUNTIME_KEYS or dotted in explicit:
             continue
         if is_config_node(current):
-            lines += _restore(current, recorded.get(key), dotted, explicit, path)
+            if key in recorded and recorded[key] is None:  # a term the run had off
+                setattr(node, key, None)
+                lines.append(f"{dotted} = None: the setting this policy was trained with ({path})")
+            else:
+                lines += _restore(current, recorded.get(key), dotted, explicit, path)
             continue
         if key in recorded:
             value = _like(current, recorded[key])
