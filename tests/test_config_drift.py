@@ -99,3 +99,22 @@ def test_recipe_is_task_unless_asked():
     p = build_parser()
     assert p.parse_args(["--task", "go2_traverse"]).recipe == "task"
     assert p.parse_args(["--task", "go2_traverse", "--resume", "--recipe", "run"]).recipe == "run"
+
+
+def test_the_penalised_links_are_part_of_the_recipe_and_the_model_path_is_not(tmp_path, today, capsys):
+    _, train_cfg = task_registry.make_cfgs("go2_traverse")
+    saved = copy.deepcopy(today)
+    saved["asset"]["penalize_contacts_on"] = ["base", "thigh", "calf"]  # a collision A/B's arm
+    saved["asset"]["file"] = "/another/machine/resources/robots/go2/go2.xml"
+    checkpoint = write_run(tmp_path, saved, json.loads(json.dumps(class_to_dict(train_cfg), default=str)))
+
+    env_cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
+    notes = drift_notes_of(tmp_path, env_cfg, train_cfg, capsys)
+    assert notes == [
+        "note: resuming with a setting that differs from the run's env_cfg.json: "
+        "asset.penalize_contacts_on: ['base', 'thigh', 'calf'] -> ['thigh', 'calf']"
+    ], notes
+    model = env_cfg.asset.file
+    apply_trained_recipe(env_cfg, train_cfg, checkpoint)
+    assert list(env_cfg.asset.penalize_contacts_on) == ["base", "thigh", "calf"] and env_cfg.asset.file == model
+    assert drift_notes_of(tmp_path, env_cfg, train_cfg, capsys) == []

@@ -21,6 +21,7 @@ from legged_traverse.utils.distributed import rank_device, rank_info, shutdown
 from legged_traverse.utils.io import save_yaml_or_json
 from legged_traverse.utils.runs import new_run_dir, resolve_checkpoint, resolve_teacher
 from legged_traverse.utils.trained_physics import (
+    MACHINE_KEYS,
     RECIPE_GROUPS,
     apply_trained_physics,
     apply_trained_recipe,
@@ -122,7 +123,8 @@ def warn_config_drift(run_dir: str, env_cfg, train_cfg) -> None:
             print(f"note: could not read {path} to compare settings ({e})")
             continue
         for line in differences(saved, class_to_dict(cfg), DRIFT_GROUPS[name]):
-            print(f"note: resuming with a setting that differs from the run's {name}: {line}")
+            if line.split(":", 1)[0] not in MACHINE_KEYS:
+                print(f"note: resuming with a setting that differs from the run's {name}: {line}")
 
 
 def build_parser():

@@ -9,7 +9,8 @@ not record keeps the value of runs that predate it (:data:`LEGACY_VALUES`), else
 ``--set env.control.<key>=…`` (or ``env.sim.<key>``) on the command line still wins.
 
 ``train.py --resume --recipe run`` takes the run's learning recipe the same way (:func:`apply_trained_recipe`): its
-rewards, terminations, observations, obstacles, commands, events and PPO settings (:data:`RECIPE_GROUPS`), so that
+rewards, terminations, observations, obstacles, commands, events, penalised and terminating links and PPO settings
+(:data:`RECIPE_GROUPS`; not the model file's path, :data:`MACHINE_KEYS`), so that
 a resume goes on with what the run was trained on, not with the task's defaults of today.
 """
 
@@ -25,9 +26,11 @@ from legged_traverse.utils.run_setup import parse_setting
 TRAINED_GROUPS = ("control", "sim")
 # The learning recipe of a run, per config file: what ``--recipe run`` restores and a resume's drift note compares.
 RECIPE_GROUPS = {
-    "env_cfg.json": ("rewards", "terminations", "observations", "obstacles", "commands", "events"),
+    "env_cfg.json": ("rewards", "terminations", "observations", "obstacles", "commands", "events", "asset"),
     "train_cfg.json": ("algorithm",),
 }
+# Where this machine keeps the robot's model: a path, not part of a recipe (the task builds its own model file).
+MACHINE_KEYS = frozenset({"asset.file"})
 # Capacity and execution, not physics: a run's buffer sizes may be too small for harder evaluation courses, and CUDA
 # graphs and the health-check interval give the same steps (tests/test_step_graph.py, test_host_syncs.py).
 RUNTIME_KEYS = frozenset(
@@ -120,7 +123,7 @@ def _restore(node, recorded, where: str, explicit: set[str], path: str) -> list[
     lines = []
     for key in class_to_dict(node):  # the node's settings, whatever their names
         dotted, current = f"{where}.{key}", getattr(node, key)
-        if dotted in RUNTIME_KEYS or dotted in explicit:
+        if dotted in RUNTIME_KEYS or dotted in MACHINE_KEYS or dotted in explicit:
             continue
         if is_config_node(current):
             if key in recorded and recorded[key] is None:  # a term the run had off
