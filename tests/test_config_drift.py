@@ -66,6 +66,7 @@ def test_recipe_run_takes_the_runs_rewards_rules_course_and_ppo_and_set_still_wi
     saved["rewards"]["goal_reached"]["weight"] = 500.0
     saved["rewards"]["feet_air_time"]["weight"] = 2.5
     saved["rewards"]["overspeed"] = None  # a term the run had off
+    del saved["rewards"]["feet_stumble"]  # a term of later days: the run was trained without it
     checkpoint = write_run(tmp_path, saved, saved_train)
 
     env_cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
@@ -75,6 +76,8 @@ def test_recipe_run_takes_the_runs_rewards_rules_course_and_ppo_and_set_still_wi
     assert env_cfg.rewards.goal_reached.weight == 500.0
     assert env_cfg.rewards.feet_air_time.weight == 1.0  # named by --set: apply_trained_recipe leaves it to --set
     assert env_cfg.rewards.overspeed is None
+    assert env_cfg.rewards.feet_stumble.weight == 0.0
+    assert "rewards.feet_stumble.weight = 0.0: the run was trained without this term" in lines
     assert train_cfg.algorithm.entropy_coef == 0.003
     assert any(
         ln.startswith("terminations.stall.timeout_s = 3.0: the setting this policy was trained with") for ln in lines

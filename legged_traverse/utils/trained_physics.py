@@ -70,9 +70,10 @@ def apply_trained_physics(env_cfg, checkpoint_path: str, cli_settings: list[str]
 def apply_trained_recipe(env_cfg, train_cfg, checkpoint_path: str, cli_settings: list[str] | None = None) -> list[str]:
     """Set the :data:`RECIPE_GROUPS` of both configs to what the run of ``checkpoint_path`` recorded.
 
-    Key by key as :func:`apply_trained_physics` does: a run's keys of its day are read in today's, a ``--set`` still
-    wins, and a setting the run does not record (a term of later days) keeps today's value, which the drift note then
-    names. A term that the run had off (``None``) is off.
+    Key by key as :func:`apply_trained_physics` does: a run's keys of its day are read in today's and a ``--set``
+    still wins. A term that the run had off (``None``) is off, and so is a reward term the run does not record (one of
+    later days: the run was trained without it). Any other setting the run does not record keeps today's value, which
+    the drift note then names.
 
     Returns:
         One line per setting changed, naming the file it came from.
@@ -90,6 +91,19 @@ def apply_trained_recipe(env_cfg, train_cfg, checkpoint_path: str, cli_settings:
             node = getattr(cfg, group, None)
             if node is not None and group in recorded:
                 lines += _restore(node, recorded[group], group, explicit, os.path.join(run_dir, name))
+        if target == "env" and isinstance(recorded.get("rewards"), dict):
+            lines += _rewards_of_later_days_off(env_cfg.rewards, recorded["rewards"], explicit)
+    return lines
+
+
+def _rewards_of_later_days_off(rewards, recorded: dict, explicit: set[str]) -> list[str]:
+    """Weight 0 for each reward term of ``rewards`` that the run's ``recorded`` rewards lack (unless ``--set``)."""
+    lines = []
+    for name, term in class_to_dict(rewards).items():
+        weight = f"rewards.{name}.weight"
+        if isinstance(term, dict) and term.get("weight") and name not in recorded and weight not in explicit:
+            getattr(rewards, name).weight = 0.0
+            lines.append(f"{weight} = 0.0: the run was trained without this term")
     return lines
 
 
