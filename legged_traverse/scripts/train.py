@@ -140,8 +140,8 @@ def build_parser():
         choices=("task", "run"),
         default="task",
         help="with --resume: train on the task's settings of today plus --set, as legged_gym does (task), or on the "
-        "run's own rewards, rules, course, commands, events and PPO settings plus --set (run); either way a note "
-        "names each learning setting that differs from the run's",
+        "run's own rewards, rules, course, commands, events, penalised links and PPO settings plus --set (run); a note "
+        "names each learning setting that still differs from the run's",
     )
     p.add_argument(
         "--distributed",
