@@ -67,6 +67,7 @@ R("env.rewards.soft_dof_pos_limit", Range(low=0, low_open=True, high=1, meaning=
 R("env.rewards.*.sigma", POSITIVE)
 R("env.rewards.feet_air_time.target", Range(low=0, high=10, unit="s"))
 R("env.rewards.feet_clearance.target", Range(low=0, high=1, unit="m"))
+R("env.rewards.lean_away_from_obstacle.margin", Range(low=0, high=10, unit="m"))
 R("env.rewards.base_height.target", Range(low=0, high=2, unit="m"))
 R("env.rewards.collision_force.saturation", Range(low=0, low_open=True, unit="N"))
 R("env.rewards.goal_velocity.k_*", FINITE)
