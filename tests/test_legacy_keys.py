@@ -126,11 +126,14 @@ def test_an_old_env_state_restores_the_domain_randomisation_draws():
 
 
 def test_the_next_slice_resumes_the_fine_tune_without_drift_in_either_key_version():
-    """docs/experiments/2026-12-17_*: its chunks resume go2_traverse_teacher_ft, saved in the keys of its day."""
+    """docs/experiments/2026-12-17_*: its chunks resume go2_traverse_teacher_ft, saved in the keys of its day.
+
+    The only learning setting the next slice changes is the stall rule that the fine-tune lacked (its recipe slip).
+    """
     with open(os.path.join(POLICIES_DIR, "go2_traverse_teacher_ft", "env_cfg.json")) as f:
         saved = json.load(f)
     assert "scales" in saved["rewards"] and "stall_progress" in saved["obstacles"]
-    recipe = {"clamp": ("control.clamp_targets_to_joint_range", False)}
+    recipe = {"clamp": ("control.clamp_targets_to_joint_range", False), "stall": ("terminations.stall.timeout_s", 3.0)}
     proportions = ("obstacles.proportions", {"highland": 2.0, "barrier": 1.0, "tunnel": 1.0, "crack": 1.0})
     for keys in (
         [("rewards.scales.goal_reached", 500.0), ("rewards.scales.feet_clearance", -30.0)]
@@ -143,4 +146,4 @@ def test_the_next_slice_resumes_the_fine_tune_without_drift_in_either_key_versio
             set_dotted(cfg, path, value)
         drift = differences(saved, class_to_dict(cfg), tuple(sorted(set(saved) - {"task"})))
         drift = [line for line in drift if not line.startswith("asset.file:")]  # an absolute path: the machine's
-        assert [line.split(":")[0] for line in drift] == ["sim.cuda_graph_step"], drift
+        assert [line.split(":")[0] for line in drift] == ["sim.cuda_graph_step", "terminations.stall.timeout_s"], drift
