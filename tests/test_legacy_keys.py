@@ -16,6 +16,7 @@ from legged_traverse.registry import task_registry
 from legged_traverse.utils import legacy_keys
 from legged_traverse.utils.cli import apply_overrides
 from legged_traverse.utils.config import class_to_dict, differences, set_dotted
+from legged_traverse.utils.trained_physics import MACHINE_KEYS
 
 SHIPPED = ("go2_flat", "go2_traverse_teacher", "go2_traverse_student", "go2_traverse_teacher_ft")
 # Settings that earlier code had and today's has not (no key of today holds them: they were dropped, not moved).
@@ -144,6 +145,5 @@ def test_the_next_slice_resumes_the_fine_tune_without_drift_in_either_key_versio
         cfg = traverse_cfg()
         for path, value in [*recipe.values(), proportions, *keys]:
             set_dotted(cfg, path, value)
-        drift = differences(saved, class_to_dict(cfg), tuple(sorted(set(saved) - {"task"})))
-        drift = [line for line in drift if not line.startswith("asset.file:")]  # an absolute path: the machine's
+        drift = differences(saved, class_to_dict(cfg), tuple(sorted(set(saved) - {"task"})), ignore=MACHINE_KEYS)
         assert [line.split(":")[0] for line in drift] == ["sim.cuda_graph_step", "terminations.stall.timeout_s"], drift

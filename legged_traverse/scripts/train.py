@@ -122,9 +122,8 @@ def warn_config_drift(run_dir: str, env_cfg, train_cfg) -> None:
         except (OSError, ValueError) as e:
             print(f"note: could not read {path} to compare settings ({e})")
             continue
-        for line in differences(saved, class_to_dict(cfg), DRIFT_GROUPS[name]):
-            if line.split(":", 1)[0] not in MACHINE_KEYS:
-                print(f"note: resuming with a setting that differs from the run's {name}: {line}")
+        for line in differences(saved, class_to_dict(cfg), DRIFT_GROUPS[name], ignore=MACHINE_KEYS):
+            print(f"note: resuming with a setting that differs from the run's {name}: {line}")
 
 
 def build_parser():

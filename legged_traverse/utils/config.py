@@ -291,7 +291,7 @@ def _terms_off_left_out(saved: dict, now: dict) -> None:
                 b.pop(name, None)
 
 
-def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
+def differences(saved: dict, now: dict, groups: tuple[str, ...], ignore: frozenset[str] = frozenset()) -> list[str]:
     """Settings of ``groups`` (dotted paths) that differ between two config dicts, as ``path: saved -> now`` lines.
 
     Used when a run is resumed: the config is rebuilt from the task (and ``--set``), not read from the run, so a
@@ -304,6 +304,7 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
         saved: The run's config dict (its ``env_cfg.json`` / ``train_cfg.json``).
         now: The config about to be used, as from :func:`class_to_dict`.
         groups: Dotted paths of the groups to compare, e.g. ``("rewards",)``.
+        ignore: Dotted paths of settings not to compare (e.g. where this machine keeps a file).
 
     Returns:
         One line per differing setting, sorted.
@@ -323,7 +324,7 @@ def differences(saved: dict, now: dict, groups: tuple[str, ...]) -> list[str]:
     lines = []
     for g in groups:
         a, b = leaves(_at(saved, g), g), leaves(_at(now, g), g)
-        for path in sorted(set(a) | set(b)):
+        for path in sorted((set(a) | set(b)) - ignore):
             if a.get(path, "(none)") != b.get(path, "(none)"):
                 lines.append(f"{path}: {a.get(path, '(none)')} -> {b.get(path, '(none)')}")
     return lines
