@@ -18,7 +18,7 @@ from legged_traverse.eval.loading import evaluation_cfgs, load_env_and_policy
 from legged_traverse.eval.protocol import EvalProtocol
 from legged_traverse.eval.rollout import policy_steps
 from legged_traverse.utils.declared_ranges import RANGES
-from legged_traverse.utils.math import roll_from_gravity, wrap_to_pi, yaw_from_quat
+from legged_traverse.utils.math import roll_from_gravity
 
 DEFAULT_SPEEDS = (0.2, 0.4, 0.6, 0.8, 1.0)  # [m/s]
 FAR_AHEAD_X = 100.0  # [m] the obstacle's front edge: far beyond any episode's reach
@@ -118,7 +118,7 @@ def speed_sweep(env, policy, steps: int, speeds: list[float], settle_steps: int)
             x_settled = env.base_pos[:, 0].clone()
         if t + 1 > settle_steps:
             roll_sum += roll_from_gravity(env.projected_gravity)
-            heading_error_sum += wrap_to_pi(yaw_from_quat(env.base_quat)).abs()
+            heading_error_sum += env.base_yaw.abs()  # atan2 of the heading: in [-pi, pi], the command 0
     measured = steps - settle_steps
     speed = (env.base_pos[:, 0] - x_settled) / (measured * env.policy_dt)
     posture = {"roll": torch.rad2deg(roll_sum / measured), "heading_error": torch.rad2deg(heading_error_sum / measured)}
