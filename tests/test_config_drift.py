@@ -16,11 +16,10 @@ from legged_traverse.utils.trained_physics import apply_trained_recipe
 
 
 def drift_notes(tmp_path, saved_env: dict, capsys) -> list[str]:
+    """The notes of a resume on today's defaults from a run that recorded ``saved_env`` and today's train config."""
     env_cfg, train_cfg = task_registry.make_cfgs("go2_traverse")
-    (tmp_path / "env_cfg.json").write_text(json.dumps(saved_env))
-    (tmp_path / "train_cfg.json").write_text(json.dumps(class_to_dict(train_cfg)))
-    warn_config_drift(str(tmp_path), env_cfg, train_cfg)
-    return [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("note: resuming")]
+    write_run(tmp_path, saved_env, json.loads(json.dumps(class_to_dict(train_cfg), default=str)))
+    return drift_notes_of(tmp_path, env_cfg, train_cfg, capsys)
 
 
 @pytest.fixture
