@@ -209,3 +209,57 @@ def test_the_teacher_records_one_whole_rollout_through_the_recording_env(tmp_pat
     assert [os.path.basename(r.path) for r in made] == ["it_0.rrd", "it_2.rrd"]
     assert all(r.closed and r.steps == list(range(cfg["num_steps_per_env"])) for r in made)
     assert runner.env is env  # trained on the env itself again
+
+
+class _NonFiniteEnv(DummyEnv):
+    """Puts NaN into one part of its output (an observation group or the rewards) at step ``at``."""
+
+    def __init__(self, part: str, at: int = 5) -> None:
+        super().__init__()
+        self.part, self.at, self.steps = part, at, 0
+
+    def step(self, actions):
+        obs, reward, dones, extras = super().step(actions)
+        self.steps += 1
+        if self.steps == self.at:
+            (reward if self.part == "rewards" else obs[self.part])[3] = float("nan")
+        return obs, reward, dones, extras
+
+
+def test_rsl_rl_s_loop_still_reads_check_for_nan_which_the_runner_turns_into_one_check_per_iteration():
+    keys = {
+        n.args[0].value
+        for n in ast.walk(_source_tree(OnPolicyRunner.learn))
+        if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute) and n.func.attr == "get" and n.args
+        if isinstance(n.args[0], ast.Constant)
+    }
+    assert "check_for_nan" in keys
+
+
+@pytest.mark.parametrize("part", ["rewards", "policy"])
+def test_a_non_finite_rollout_stops_the_run_before_its_update_is_saved(tmp_path, part):
+    cfg = train_cfg()
+    cfg["save_interval"] = 1
+    at = int(cfg["num_steps_per_env"]) + 3  # a step of the second iteration
+    runner = LeggedOnPolicyRunner(_NonFiniteEnv(part, at), copy.deepcopy(cfg), log_dir=str(tmp_path), device="cpu")
+    name = "rewards" if part == "rewards" else f"observation group '{part}'"
+    with pytest.raises(ValueError, match=f"rollout of update 2 holds NaN or Inf in: {name}"):
+        runner.learn(3)
+    assert sorted(f for f in os.listdir(tmp_path) if f.startswith("model_")) == ["model_1.pt"]
+    assert runner.cfg["check_for_nan"] is True  # the run's own setting is left as it was
+
+
+def test_the_finite_check_costs_one_host_sync_an_iteration_not_one_per_step_and_group(tmp_path):
+    from legged_traverse.utils.host_syncs import count_host_syncs
+
+    totals = {}
+    for check in (True, False):
+        cfg = train_cfg()
+        cfg["check_for_nan"] = check
+        torch.manual_seed(0)
+        runner = LeggedOnPolicyRunner(DummyEnv(), cfg, log_dir=str(tmp_path / str(check)), device="cpu")
+        runner.learn(1)
+        with count_host_syncs() as syncs:
+            runner.learn(1)
+        totals[check] = syncs.total
+    assert totals[True] - totals[False] == 1

@@ -15,6 +15,7 @@ from rsl_ext.io import atomic_torch_save, remove_stale_temps
 from rsl_ext.runners import env_state_files
 from rsl_ext.runners.env_state_files import StatefulEnv
 from rsl_ext.runners.logger import LeggedLogger
+from rsl_ext.runners.rollout_check import check_rollout_finite
 
 # A checkpoint's "iter" is the number of updates done (model_<N>.pt holds N), and says so under this key. Without it
 # (checkpoints before 2026-12-18) "iter" was the index of its last update, one less, which a resume then repeated.
@@ -146,6 +147,7 @@ class LeggedRunnerMixin:
     time_limit_s: float | None = None
     _env_state_resumed = False  # resume() restored the env's episodes: learn() must not re-draw their lengths
     _in_learn = False
+    _check_rollout = False  # learn() sets it from check_for_nan
 
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu") -> None:
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
@@ -173,9 +175,16 @@ class LeggedRunnerMixin:
         self._saved_in_run: set[int] = set()
         self.logger.begin_run(start, total)
         self._in_learn = True  # rsl-rl's own saves, named after an iteration's index, give way to after_update's
+        # check_for_nan: the rollout is checked once per iteration (after_update), not by rsl-rl at every step
+        self._check_rollout, self.cfg["check_for_nan"] = bool(self.cfg.get("check_for_nan", True)), False
         try:
             for it in range(start, total):
-                super().learn(1, init_at_random_ep_len and it == start)
+                try:
+                    super().learn(1, init_at_random_ep_len and it == start)
+                except Exception as e:  # a NaN in the rollout often breaks the update itself (e.g. a NaN std)
+                    if self._check_rollout:
+                        check_rollout_finite(self.alg.storage, it + 1, cause=e)
+                    raise
                 self.current_learning_iteration = it + 1  # rsl-rl's is the index of the update; ours counts them
                 self.after_update(it)
                 if deadline is not None and it + 1 < total and self._past(deadline):
@@ -188,16 +197,21 @@ class LeggedRunnerMixin:
             raise
         finally:
             self._in_learn = False
+            self.cfg["check_for_nan"] = self._check_rollout
             self.logger.end_run()
 
     def after_update(self, it: int) -> None:
         """What follows update ``it`` (its index) and its log: the env's health, and the checkpoint when due.
 
-        The health check (:class:`HealthCheckedEnv`) runs once per iteration instead of inside the steps. Subclasses
-        add their own after calling this one.
+        The health check (:class:`HealthCheckedEnv`) and, with ``check_for_nan``, the check that the rollout's
+        observations and rewards are finite run once per iteration instead of inside the steps: a failing check
+        raises before the update is saved (and :meth:`learn` makes the same check when the update itself fails).
+        Subclasses add their own after calling this one.
         """
         if isinstance(self.env, HealthCheckedEnv):
             self.env.check_health()
+        if self._check_rollout:
+            check_rollout_finite(self.alg.storage, it + 1)
         done = it + 1
         if done % int(self.cfg["save_interval"]) == 0 or done == self._run_end:
             self._save_once(done)
