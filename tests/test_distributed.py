@@ -1,5 +1,5 @@
-"""torchrun with 2 CPU ranks (gloo): the ranks end with identical policy weights, only rank 0 writes the run, and the
-run resumes on a different number of ranks."""
+"""torchrun with 2 CPU ranks (gloo): the ranks end with identical policy weights, their parameters are broadcast once
+per run, only rank 0 writes the run, and the run resumes on a different number of ranks."""
 
 from __future__ import annotations
 
@@ -53,6 +53,7 @@ def test_two_cpu_ranks_stay_in_sync_and_resume_on_one(tmp_path):
     ]
     out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.count("Synchronizing parameters") == 2  # once per rank and run, not per iteration
     w0, w1 = torch.load(dump / "rank0.pt"), torch.load(dump / "rank1.pt")
     assert w0.keys() == w1.keys()
     for k in w0:

@@ -177,8 +177,12 @@ class LeggedRunnerMixin:
         self._in_learn = True  # rsl-rl's own saves, named after an iteration's index, give way to after_update's
         # check_for_nan: the rollout is checked once per iteration (after_update), not by rsl-rl at every step
         self._check_rollout, self.cfg["check_for_nan"] = bool(self.cfg.get("check_for_nan", True)), False
+        distributed = bool(getattr(self, "is_distributed", False))
         try:
             for it in range(start, total):
+                # rsl-rl's learn broadcasts rank 0's parameters at every call; the ranks' updates keep them equal, so
+                # once a run is enough (its only other use of the flag in learn)
+                self.is_distributed = distributed and it == start
                 try:
                     super().learn(1, init_at_random_ep_len and it == start)
                 except Exception as e:  # a NaN in the rollout often breaks the update itself (e.g. a NaN std)
@@ -198,6 +202,7 @@ class LeggedRunnerMixin:
         finally:
             self._in_learn = False
             self.cfg["check_for_nan"] = self._check_rollout
+            self.is_distributed = distributed
             self.logger.end_run()
 
     def after_update(self, it: int) -> None:
@@ -224,7 +229,7 @@ class LeggedRunnerMixin:
 
     def _past(self, deadline: float) -> bool:
         late = torch.tensor(float(time.monotonic() > deadline), device=self.device)
-        if getattr(self, "is_distributed", False):
+        if getattr(self, "gpu_world_size", 1) > 1:  # not is_distributed, which learn() lowers after the first call
             torch.distributed.broadcast(late, src=0)
         return bool(late)
 
