@@ -62,4 +62,20 @@ def test_profile_times_every_part_of_a_step_and_an_iteration(capsys):
     iteration = result["ppo_iteration"]
     for name in ("rollout inference", "update", "aux estimator pass", "env.step"):
         assert iteration[name]["ms"] > 0, name
+    assert result["update_ops"] > 0
     assert "| physics |" in profile_step.markdown(result)
+
+
+def test_profile_takes_settings_the_fused_estimator_pass_costs_the_update_more_ops(capsys):
+    from legged_traverse.tasks.traverse.go2_traverse_config import Go2TraverseCfgPPO
+
+    argv = ["--task", "go2_traverse", "--num_envs", "4", "--device", "cpu", "--steps", "1", "--iterations", "1"]
+    fused = {**Go2TraverseCfgPPO.algorithm.aux_cfg, "fused": True}
+    results = []
+    for extra in ([], ["--set", f"train.algorithm.aux_cfg={fused!r}"]):
+        profile_step.main(argv + extra)
+        results.append(json.loads(capsys.readouterr().out))
+    separate, folded = results
+    assert "aux estimator pass" in separate["ppo_iteration"] and "aux estimator pass" not in folded["ppo_iteration"]
+    # folded, the estimators' loss is back-propagated at each of PPO's 20 mini-batches, not in 4 of its own
+    assert folded["update_ops"] > separate["update_ops"]

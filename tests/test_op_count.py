@@ -51,3 +51,34 @@ def test_the_counter_leaves_out_views_and_counts_kernels():
         y.mul_(2.0)
         torch.empty(3)  # an allocation without a fill
     assert c.total == 2 and c.ops["aten::add"] == 1 and c.ops["aten::mul_"] == 1
+
+
+class _OneLayer:
+    """An ``alg`` with an update of one forward, backward and Adam step, as PPO's is, on a linear layer."""
+
+    def __init__(self) -> None:
+        self.net = torch.nn.Linear(3, 2)
+        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=1e-3)
+
+    def update(self) -> float:
+        loss = self.net(torch.ones(4, 3)).pow(2).sum()
+        self.optimizer.zero_grad()
+        loss.backward()
+        self.optimizer.step()
+        return float(loss.detach())
+
+
+def test_an_update_s_ops_are_counted_without_its_optimizer_step_and_the_wrapping_is_undone():
+    from legged_traverse.utils.op_count import counting_update_ops
+
+    alg = _OneLayer()
+    with count_ops() as everything:
+        alg.update()
+    with counting_update_ops(alg) as counter:
+        alg.update()
+        alg.optimizer.step()  # outside an update: not counted either way
+    adam = sum(n for name, n in everything.ops.items() if name in ("aten::lerp_", "aten::addcdiv_"))
+    assert adam >= 2  # Adam's CPU path ran inside the first count
+    assert 0 < counter.total < everything.total
+    assert not any(name in counter.ops for name in ("aten::lerp_", "aten::addcdiv_", "aten::sqrt"))
+    assert "update" not in vars(alg) and "step" not in vars(alg.optimizer)  # the class's methods again

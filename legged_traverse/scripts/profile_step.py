@@ -6,8 +6,10 @@ Per env step (random actions): physics; physics state read (with the collision l
 terminations; rewards; resets (with the curriculum and course rewrites, and the episode logs); observations (each
 group, the history, the collision domain); and the host syncs the step makes (counted in a separate pass). Per PPO
 iteration (the task's own runner and networks): rollout inference, env steps, storage, returns, the auxiliary
-estimator pass and the PPO update; and the host syncs of a whole iteration, the runner's included (run without a
-log directory, so rsl-rl's logger makes none).
+estimator pass and the PPO update; the host syncs of a whole iteration, the runner's included (run without a
+log directory, so rsl-rl's logger makes none); and the kernel-launching ops of one PPO update, its optimizer steps
+left out (``update_ops``). ``--set`` changes a setting as train.py's does, e.g. to compare
+``train.algorithm.aux_cfg.fused=True`` with the default.
 
 Sections are timed by wrapping methods of the env/algorithm *instances* from here, so the env's own code carries no
 instrumentation. On CUDA a section is a pair of CUDA events (GPU time between them); on CPU, ``perf_counter``.
@@ -17,11 +19,12 @@ instrumentation. On CUDA a section is a pair of CUDA events (GPU time between th
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import json
 import sys
 import time
-from typing import Iterator
+from typing import Iterator, Sequence
 
 import torch
 
@@ -39,7 +42,9 @@ from legged_traverse.utils.cli import (
 )
 from legged_traverse.utils.declared_ranges import check_options
 from legged_traverse.utils.host_syncs import count_host_syncs
+from legged_traverse.utils.op_count import counting_update_ops
 from legged_traverse.utils.provenance import card_name
+from legged_traverse.utils.run_setup import apply_run_options
 
 # (owner attribute path relative to the env, method, section name); owners missing on a task are skipped.
 ENV_SECTIONS = (
@@ -160,7 +165,7 @@ def _sync(device: torch.device) -> None:
         torch.cuda.synchronize(device)
 
 
-def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) -> dict:
+def profile(task: str, num_envs: int, device: str, steps: int, iterations: int, settings: Sequence[str] = ()) -> dict:
     """Profile ``steps`` env steps under random actions and ``iterations`` PPO iterations of ``task``.
 
     Args:
@@ -169,13 +174,14 @@ def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) 
         device: Torch device.
         steps: Timed env steps (and steps of the host-sync count).
         iterations: Timed PPO iterations.
+        settings: ``--set`` settings (``env.<path>=<value>`` or ``train.<path>=<value>``), applied in order.
 
     Returns:
         Wall times, per-section times (see :meth:`SectionTimer.summary`) and host-sync counts, per env step and per
         PPO iteration.
     """
     env_cfg, train_cfg = task_registry.make_cfgs(task)
-    env_cfg.env.num_envs = num_envs
+    apply_run_options(env_cfg, train_cfg, argparse.Namespace(num_envs=num_envs), settings)
     seed_everything(0)
     env = task_registry.make_env(task, env_cfg, device=device, verbose=False)
     dev = torch.device(device)
@@ -210,8 +216,8 @@ def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) 
     with contextlib.redirect_stdout(sys.stderr):  # rsl-rl prints the networks: keep stdout for the table
         runner = make_runner(env, train_cfg, log_dir=None, device=device)
     runner.learn(1)  # warm-up
-    with count_host_syncs() as iteration_syncs:  # the runner's own (check_for_nan, PPO's loss .item() calls)
-        runner.learn(1)
+    with count_host_syncs() as iteration_syncs, counting_update_ops(runner.alg) as update_ops:
+        runner.learn(1)  # the runner's own host syncs (the rollout's finite check, PPO's loss .item() calls)
     for method, name in ALG_SECTIONS:
         if hasattr(runner.alg, method):
             timer.wrap(runner.alg, method, name)
@@ -240,6 +246,7 @@ def profile(task: str, num_envs: int, device: str, steps: int, iterations: int) 
         "env_step": step_sections,
         "host_syncs_per_iteration": iteration_syncs.total,
         "host_sync_calls_per_iteration": dict(iteration_syncs.calls),
+        "update_ops": update_ops.total,
         "ppo_iteration_wall_s": round(iteration_s, 4),
         "ppo_iteration": iteration_sections,
     }
@@ -251,7 +258,8 @@ def markdown(result: dict) -> str:
         f"**{result['task']}**, {result['num_envs']} envs, {result['card']} ({result['timer']}): "
         f"{result['env_step_wall_ms']} ms per env step (wall), {result['host_syncs_per_step']} host syncs per step, "
         f"{result['ppo_iteration_wall_s']} s per PPO iteration (wall), {result['host_syncs_per_iteration']} host syncs "
-        "per PPO iteration (runner included)",
+        f"per PPO iteration (runner included), {result['update_ops']} kernel-launching ops per PPO update (its "
+        "optimizer steps left out)",
     ]
     for title, key in (("per env step", "env_step"), ("per PPO iteration", "ppo_iteration")):
         lines += ["", f"| section ({title}) | ms | self ms | calls |", "|---|---:|---:|---:|"]
@@ -270,6 +278,13 @@ def build_parser():
     p.add_argument("--steps", type=int, default=50, help="timed env steps (and steps of the host-sync count)")
     p.add_argument("--iterations", type=int, default=3, help="timed PPO iterations")
     p.add_argument("--format", choices=("json", "md"), default="json", help="JSON, or a markdown table")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config setting, repeatable, as train.py's --set, e.g. train.algorithm.aux_cfg.fused=True",
+    )
     return p
 
 
@@ -278,7 +293,7 @@ def main(argv: list[str] | None = None) -> None:
     """Parse ``argv`` (default: ``sys.argv``), profile, and print JSON or (``--format md``) markdown."""
     a = build_parser().parse_args(argv)
     check_options(a)  # --num_envs, --steps, --iterations: whole numbers >= 1
-    result = profile(a.task, a.num_envs, default_device(a.device), a.steps, a.iterations)
+    result = profile(a.task, a.num_envs, default_device(a.device), a.steps, a.iterations, a.set)
     print(json.dumps(result) if a.format == "json" else markdown(result))
 
 

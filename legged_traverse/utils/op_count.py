@@ -55,6 +55,7 @@ class OpCounter(TorchDispatchMode):
         super().__init__()
         self.ops: Counter[str] = Counter()
         self.views: Counter[str] = Counter()
+        self.paused = False  # while set (see :meth:`uncounted`), ops pass uncounted
 
     @property
     def total(self) -> int:
@@ -62,8 +63,21 @@ class OpCounter(TorchDispatchMode):
         return sum(self.ops.values())
 
     def __torch_dispatch__(self, func, types, args=(), kwargs=None):
-        (self.ops if launches_kernel(func) else self.views)[func._schema.name] += 1
+        if not self.paused:
+            (self.ops if launches_kernel(func) else self.views)[func._schema.name] += 1
         return func(*args, **(kwargs or {}))
+
+    def uncounted(self, fn):
+        """``fn`` wrapped so that the ops it issues go uncounted (e.g. an optimizer's step inside a counted update)."""
+
+        def wrapped(*args, **kwargs):
+            was, self.paused = self.paused, True
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.paused = was
+
+        return wrapped
 
 
 @contextlib.contextmanager
@@ -77,9 +91,42 @@ def count_ops() -> Iterator[OpCounter]:
         yield counter
 
 
+@contextlib.contextmanager
+def counting_update_ops(alg) -> Iterator[OpCounter]:
+    """Count the kernel-launching ops of the ``alg.update()`` calls made in the block, its optimizers' steps left out.
+
+    An optimizer step's op count says little of its GPU cost (Adam's fused CUDA kernel is one launch for all
+    parameters, its CPU path a few ops per tensor), so it is left out: what remains is the forward and backward passes
+    and the losses. The wrapping is undone on exit.
+
+    Yields:
+        The :class:`OpCounter` that fills while updates run.
+    """
+    counter = OpCounter()
+    update = alg.update
+    optimizers = [o for o in vars(alg).values() if isinstance(o, torch.optim.Optimizer)]
+
+    def counted_update(*args, **kwargs):
+        with counter:
+            return update(*args, **kwargs)
+
+    patched = [(alg, "update", counted_update)] + [(o, "step", counter.uncounted(o.step)) for o in optimizers]
+    before = [(obj, name, vars(obj).get(name)) for obj, name, _ in patched]
+    for obj, name, fn in patched:
+        setattr(obj, name, fn)
+    try:
+        yield counter
+    finally:
+        for obj, name, old in before:  # an instance attribute set before us comes back; else the class's method
+            if old is None:
+                delattr(obj, name)
+            else:
+                setattr(obj, name, old)
+
+
 def op_table(counter: OpCounter, top: int = 30) -> str:
     """The ``top`` most frequent ops of ``counter``, one ``count name`` line each."""
     return "\n".join(f"{n:5d} {name}" for name, n in counter.ops.most_common(top))
 
 
-__all__ = ["OpCounter", "count_ops", "launches_kernel", "op_table", "torch"]
+__all__ = ["OpCounter", "count_ops", "counting_update_ops", "launches_kernel", "op_table", "torch"]
