@@ -9,7 +9,7 @@ iteration (the task's own runner and networks): rollout inference, env steps, st
 estimator pass and the PPO update; the host syncs of a whole iteration, the runner's included (run without a
 log directory, so rsl-rl's logger makes none); and the kernel-launching ops of one PPO update, its optimizer steps
 left out (``update_ops``). ``--set`` changes a setting as train.py's does, e.g. to compare
-``train.algorithm.aux_cfg.fused=True`` with the default.
+``train.algorithm.aux_cfg={..., 'fused': True}`` (the task's whole dict, ``fused`` set) with the default.
 
 Sections are timed by wrapping methods of the env/algorithm *instances* from here, so the env's own code carries no
 instrumentation. On CUDA a section is a pair of CUDA events (GPU time between them); on CPU, ``perf_counter``.
@@ -283,7 +283,7 @@ def build_parser():
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override one config setting, repeatable, as train.py's --set, e.g. train.algorithm.aux_cfg.fused=True",
+        help="override one config setting, repeatable, as train.py's --set, e.g. train.algorithm.entropy_coef=0.005",
     )
     return p
 
