@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import torch
 
-from legged_traverse.envs.rewards import reward, termination
+from legged_traverse.envs.rewards import orientation, reward, termination
 
 __all__ = [
     "action_rate_norm",
@@ -184,7 +184,7 @@ def lean_away_from_obstacle(s, margin: float) -> torch.Tensor:
     """
     x = s.base_pos[:, 0]
     away = (x < s.course.cfg.start_x - margin) | (x > s.course.goal_x)
-    return torch.sum(torch.square(s.projected_gravity[:, :2]), dim=1) * away
+    return orientation(s) * away
 
 
 # --------------------------------------------------------------------------- regularisation
