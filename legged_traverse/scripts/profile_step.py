@@ -43,6 +43,7 @@ from legged_traverse.utils.cli import (
 from legged_traverse.utils.declared_ranges import check_options
 from legged_traverse.utils.host_syncs import count_host_syncs
 from legged_traverse.utils.op_count import counting_update_ops
+from legged_traverse.utils.patching import MethodPatches
 from legged_traverse.utils.provenance import card_name
 from legged_traverse.utils.run_setup import apply_run_options
 
@@ -87,7 +88,7 @@ class SectionTimer:
         self.cuda = device.type == "cuda"
         self.records: list[list] = []  # [name, start, end, parent index]
         self.stack: list[int] = []
-        self._undo: list[tuple[object, str, object, bool]] = []
+        self._patches = MethodPatches()
 
     def _now(self):
         if not self.cuda:
@@ -110,24 +111,19 @@ class SectionTimer:
 
     def wrap(self, owner, method: str, name: str) -> None:
         """Time every call of ``owner.method`` as section ``name`` (an instance attribute shadows the method)."""
-        original = getattr(owner, method)
-        had_own = method in vars(owner)  # a module's function, or an instance's own attribute
 
-        def timed(*args, **kwargs):
-            with self.section(name):
-                return original(*args, **kwargs)
+        def timing(original):
+            def timed(*args, **kwargs):
+                with self.section(name):
+                    return original(*args, **kwargs)
 
-        setattr(owner, method, timed)
-        self._undo.append((owner, method, original, had_own))
+            return timed
+
+        self._patches.wrap(owner, method, timing)
 
     def unwrap(self) -> None:
         """Restore every method :meth:`wrap` replaced, newest first."""
-        for owner, method, original, had_own in reversed(self._undo):
-            if had_own:
-                setattr(owner, method, original)
-            else:
-                delattr(owner, method)
-        self._undo.clear()
+        self._patches.undo()
 
     def reset(self) -> None:
         """Drop the recorded sections (the wrapped methods stay wrapped)."""

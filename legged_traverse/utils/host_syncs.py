@@ -17,6 +17,8 @@ from typing import Iterator
 
 import torch
 
+from legged_traverse.utils.patching import MethodPatches
+
 # Tensor methods that read device memory on the host or size their output by device data.
 _SYNCING_METHODS = ("item", "__bool__", "__int__", "__float__", "__index__", "tolist", "cpu", "numpy", "nonzero")
 _SYNCING_METHODS += ("unique", "unique_consecutive", "masked_select", "repeat_interleave")
@@ -70,20 +72,20 @@ def count_host_syncs() -> Iterator[HostSyncCounter]:
         The :class:`HostSyncCounter` that fills while the block runs.
     """
     counter = HostSyncCounter()
-    saved: list[tuple[object, str, object]] = []
+    patches = MethodPatches()
 
     def wrap(owner, name: str, label: str, needs=None) -> None:
-        original = getattr(owner, name)
+        def counting(original):
+            def counted(*args, **kwargs):
+                if counter.active and (needs is None or needs(*args, **kwargs)):
+                    counter.calls[label] += 1
+                    with counter.pause():
+                        return original(*args, **kwargs)
+                return original(*args, **kwargs)
 
-        def counted(*args, **kwargs):
-            if counter.active and (needs is None or needs(*args, **kwargs)):
-                counter.calls[label] += 1
-                with counter.pause():
-                    return original(*args, **kwargs)
-            return original(*args, **kwargs)
+            return counted
 
-        saved.append((owner, name, original))
-        setattr(owner, name, counted)
+        patches.wrap(owner, name, counting)
 
     for name in _SYNCING_METHODS:
         wrap(torch.Tensor, name, f"Tensor.{name}")
@@ -95,8 +97,7 @@ def count_host_syncs() -> Iterator[HostSyncCounter]:
     try:
         yield counter
     finally:
-        for owner, name, original in reversed(saved):
-            setattr(owner, name, original)
+        patches.undo()
 
 
 def env_mask(envs: torch.Tensor, num_envs: int) -> torch.Tensor:

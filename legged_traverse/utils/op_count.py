@@ -18,6 +18,8 @@ from typing import Iterator
 import torch
 from torch.utils._python_dispatch import TorchDispatchMode
 
+from legged_traverse.utils.patching import MethodPatches
+
 # Ops that allocate or describe memory without launching a kernel.
 _NO_KERNEL = {
     "aten::empty",
@@ -102,26 +104,22 @@ def counting_update_ops(alg) -> Iterator[OpCounter]:
     Yields:
         The :class:`OpCounter` that fills while updates run.
     """
-    counter = OpCounter()
-    update = alg.update
-    optimizers = [o for o in vars(alg).values() if isinstance(o, torch.optim.Optimizer)]
+    counter, patches = OpCounter(), MethodPatches()
 
-    def counted_update(*args, **kwargs):
-        with counter:
-            return update(*args, **kwargs)
+    def counting(update):
+        def counted_update(*args, **kwargs):
+            with counter:
+                return update(*args, **kwargs)
 
-    patched = [(alg, "update", counted_update)] + [(o, "step", counter.uncounted(o.step)) for o in optimizers]
-    before = [(obj, name, vars(obj).get(name)) for obj, name, _ in patched]
-    for obj, name, fn in patched:
-        setattr(obj, name, fn)
+        return counted_update
+
+    patches.wrap(alg, "update", counting)
+    for optimizer in [o for o in vars(alg).values() if isinstance(o, torch.optim.Optimizer)]:
+        patches.wrap(optimizer, "step", counter.uncounted)
     try:
         yield counter
     finally:
-        for obj, name, old in before:  # an instance attribute set before us comes back; else the class's method
-            if old is None:
-                delattr(obj, name)
-            else:
-                setattr(obj, name, old)
+        patches.undo()
 
 
 def op_table(counter: OpCounter, top: int = 30) -> str:
