@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import torch
+from quaternions import quat_mul
 
 import legged_traverse.tasks  # noqa: F401
 from legged_traverse.eval.loading import episode_steps
@@ -58,8 +59,7 @@ def test_the_sweep_reads_a_lean_and_a_heading_error_where_nothing_is_in_the_way(
     lean, turn = 8.0, 20.0  # [deg]
     q_x = quat_from_angle_axis(torch.tensor(torch.pi * lean / 180), torch.tensor([1.0, 0.0, 0.0]))
     q_z = quat_from_angle_axis(torch.tensor(torch.pi * turn / 180), torch.tensor([0.0, 0.0, 1.0]))
-    w1, v1, w2, v2 = q_z[0], q_z[1:], q_x[0], q_x[1:]  # q_z * q_x: turned, then leaning about the body's x
-    leaning_turned = torch.cat([(w1 * w2 - v1 @ v2).reshape(1), w1 * v2 + w2 * v1 + torch.linalg.cross(v1, v2)])
+    leaning_turned = quat_mul(q_z, q_x)  # turned, then leaning about the body's x
     upright = torch.tensor([1.0, 0.0, 0.0, 0.0])
 
     def carried(obs):
